@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.20)
+project(surfdiff VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SURFDIFF_BUILD_TESTS "Build the test suite" ON)
+option(SURFDIFF_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+include(GNUInstallDirs)
+add_compile_options(-Wall -Wextra -Wno-maybe-uninitialized)
+if(SURFDIFF_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# TBB's own config must be found before Debian's FindOpenVDB.cmake directory is on the
+# module path: that directory also holds a FindTBB.cmake that would shadow it.
+find_package(TBB CONFIG REQUIRED)
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/cmake" "/usr/lib/x86_64-linux-gnu/cmake/OpenVDB")
+find_package(OpenVDB REQUIRED)
+find_package(Boost REQUIRED COMPONENTS iostreams)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(OpenCL REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+
+# gemmi is header-only in Debian and ships no CMake config.
+find_path(GEMMI_INCLUDE_DIR gemmi/pdb.hpp REQUIRED)
+add_library(surfdiff_gemmi INTERFACE)
+target_include_directories(surfdiff_gemmi SYSTEM INTERFACE ${GEMMI_INCLUDE_DIR})
+target_link_libraries(surfdiff_gemmi INTERFACE ZLIB::ZLIB)
+
+include(EmbedKernels)
+
+add_subdirectory(opencl)
+add_subdirectory(nodes)
+add_subdirectory(apps)
+
+if(SURFDIFF_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,34 @@
+#include "apps/commands.hpp"
+
+#include <utility>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace surfdiff::app {
+
+namespace {
+std::vector<std::pair<CLI::App*, Runner>>& registry() {
+  static std::vector<std::pair<CLI::App*, Runner>> r;
+  return r;
+}
+void add(CLI::App& app, Runner (*make)(CLI::App&)) {
+  const std::size_t before = app.get_subcommands({}).size();
+  Runner run = make(app);
+  registry().emplace_back(app.get_subcommands({})[before], std::move(run));
+}
+}  // namespace
+
+void register_commands(CLI::App& app) {
+  add(app, add_devices_command);
+  // SURFACE_PENDING
+}
+
+int run_selected(CLI::App& app) {
+  (void)app;
+  for (auto& [sub, run] : registry())
+    if (sub->parsed()) return run();
+  return 2;
+}
+
+}  // namespace surfdiff::app

@@ -1,0 +1,109 @@
+#include "nodes/lattice.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace surfdiff {
+
+Lattice Lattice::covering(const Vec3& lo, const Vec3& hi, float spacing, float pad) {
+  Lattice l;
+  l.spacing = spacing;
+  int first[3], last[3];
+  for (int a = 0; a < 3; ++a) {
+    first[a] = static_cast<int>(std::floor((lo[a] - pad) / spacing));
+    last[a] = static_cast<int>(std::ceil((hi[a] + pad) / spacing));
+  }
+  l.origin = Vec3(first[0] * spacing, first[1] * spacing, first[2] * spacing);
+  l.nx = last[0] - first[0] + 1;
+  l.ny = last[1] - first[1] + 1;
+  l.nz = last[2] - first[2] + 1;
+  return l;
+}
+
+namespace {
+
+// Splits a continuous lattice coordinate into a clamped cell index and fraction.
+inline void locate(float u, int n, int& i, float& f) {
+  if (n < 2) { i = 0; f = 0; return; }
+  u = std::clamp(u, 0.0f, float(n - 1));
+  i = std::min(static_cast<int>(u), n - 2);
+  f = u - float(i);
+}
+
+}  // namespace
+
+float ScalarField::sample(const Vec3& p) const {
+  const Vec3 u = lattice.to_lattice(p);
+  int i, j, k;
+  float fx, fy, fz;
+  locate(u.x, lattice.nx, i, fx);
+  locate(u.y, lattice.ny, j, fy);
+  locate(u.z, lattice.nz, k, fz);
+  const int i1 = std::min(i + 1, lattice.nx - 1), j1 = std::min(j + 1, lattice.ny - 1),
+            k1 = std::min(k + 1, lattice.nz - 1);
+  const float c00 = at(i, j, k) * (1 - fx) + at(i1, j, k) * fx;
+  const float c10 = at(i, j1, k) * (1 - fx) + at(i1, j1, k) * fx;
+  const float c01 = at(i, j, k1) * (1 - fx) + at(i1, j, k1) * fx;
+  const float c11 = at(i, j1, k1) * (1 - fx) + at(i1, j1, k1) * fx;
+  const float c0 = c00 * (1 - fy) + c10 * fy;
+  const float c1 = c01 * (1 - fy) + c11 * fy;
+  return c0 * (1 - fz) + c1 * fz;
+}
+
+namespace {
+
+// ∂f/∂axis at node (i, j, k), per Å.
+inline float node_derivative(const ScalarField& f, int i, int j, int k, int axis) {
+  const Lattice& l = f.lattice;
+  int n = axis == 0 ? l.nx : (axis == 1 ? l.ny : l.nz);
+  int c = axis == 0 ? i : (axis == 1 ? j : k);
+  if (n < 2) return 0.0f;
+  int lo = std::max(c - 1, 0), hi = std::min(c + 1, n - 1);
+  auto value = [&](int cc) {
+    return axis == 0 ? f.at(cc, j, k) : (axis == 1 ? f.at(i, cc, k) : f.at(i, j, cc));
+  };
+  return (value(hi) - value(lo)) / (float(hi - lo) * l.spacing);
+}
+
+}  // namespace
+
+Vec3 ScalarField::gradient(const Vec3& p) const {
+  const Vec3 u = lattice.to_lattice(p);
+  int i, j, k;
+  float fx, fy, fz;
+  locate(u.x, lattice.nx, i, fx);
+  locate(u.y, lattice.ny, j, fy);
+  locate(u.z, lattice.nz, k, fz);
+  Vec3 g;
+  for (int c = 0; c < 8; ++c) {
+    const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
+    const int ii = std::min(i + di, lattice.nx - 1), jj = std::min(j + dj, lattice.ny - 1),
+              kk = std::min(k + dk, lattice.nz - 1);
+    const float w = (di ? fx : 1 - fx) * (dj ? fy : 1 - fy) * (dk ? fz : 1 - fz);
+    g += Vec3(node_derivative(*this, ii, jj, kk, 0), node_derivative(*this, ii, jj, kk, 1),
+              node_derivative(*this, ii, jj, kk, 2)) * w;
+  }
+  return g;
+}
+
+std::vector<float> ScalarField::packed_with_gradient() const {
+  std::vector<float> out(values.size() * 4);
+  for (int k = 0; k < lattice.nz; ++k)
+    for (int j = 0; j < lattice.ny; ++j)
+      for (int i = 0; i < lattice.nx; ++i) {
+        const std::size_t n = lattice.index(i, j, k);
+        out[4 * n + 0] = values[n];
+        out[4 * n + 1] = node_derivative(*this, i, j, k, 0);
+        out[4 * n + 2] = node_derivative(*this, i, j, k, 1);
+        out[4 * n + 3] = node_derivative(*this, i, j, k, 2);
+      }
+  return out;
+}
+
+bool ScalarField::contains(const Vec3& p) const {
+  const Vec3 u = lattice.to_lattice(p);
+  return u.x >= 0 && u.y >= 0 && u.z >= 0 && u.x <= lattice.nx - 1 && u.y <= lattice.ny - 1 &&
+         u.z <= lattice.nz - 1;
+}
+
+}  // namespace surfdiff

@@ -1,0 +1,24 @@
+# One test program per concept: tests/test_<concept>.cpp, linked with GoogleTest.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+set(SURFDIFF_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "The shared test data")
+find_program(SURFDIFF_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+
+add_library(surfdiff_test_support STATIC test_support.cpp)
+target_link_libraries(surfdiff_test_support PUBLIC surfdiff_nodes GTest::gtest)
+target_compile_definitions(surfdiff_test_support PUBLIC
+  SURFDIFF_SHARED_DATA="${SURFDIFF_SHARED_DATA}"
+  SURFDIFF_BINARY="$<TARGET_FILE:surfdiff>"
+  SURFDIFF_PYTHON3="${SURFDIFF_PYTHON3}"
+  SURFDIFF_TEST_SCRATCH="${CMAKE_CURRENT_BINARY_DIR}/scratch"
+  SURFDIFF_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+file(GLOB SURFDIFF_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
+list(REMOVE_ITEM SURFDIFF_TESTS "${CMAKE_CURRENT_SOURCE_DIR}/test_support.cpp")
+foreach(src IN LISTS SURFDIFF_TESTS)
+  get_filename_component(name "${src}" NAME_WE)
+  add_executable(${name} "${src}")
+  target_link_libraries(${name} PRIVATE surfdiff_test_support GTest::gtest_main)
+  add_dependencies(${name} surfdiff)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
