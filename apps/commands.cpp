@@ -21,7 +21,7 @@ void add(CLI::App& app, Runner (*make)(CLI::App&)) {
 
 void register_commands(CLI::App& app) {
   add(app, add_devices_command);
-  // SURFACE_PENDING
+  add(app, add_surface_command);
 }
 
 int run_selected(CLI::App& app) {

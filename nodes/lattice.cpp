@@ -106,4 +106,26 @@ bool ScalarField::contains(const Vec3& p) const {
          u.z <= lattice.nz - 1;
 }
 
+void sample_packed(const std::vector<float>& packed, const Lattice& l, const Vec3& p, float out[4]) {
+  const Vec3 u = l.to_lattice(p);
+  int i, j, k;
+  float fx, fy, fz;
+  locate(u.x, l.nx, i, fx);
+  locate(u.y, l.ny, j, fy);
+  locate(u.z, l.nz, k, fz);
+  const std::size_t sx = 1, sy = std::size_t(l.nx), sz = std::size_t(l.nx) * l.ny;
+  const std::size_t n = l.index(i, j, k);
+  const std::size_t ox = l.nx > 1 ? sx : 0, oy = l.ny > 1 ? sy : 0, oz = l.nz > 1 ? sz : 0;
+  for (int c = 0; c < 4; ++c) {
+    auto v = [&](std::size_t node) { return packed[4 * node + std::size_t(c)]; };
+    const float c00 = v(n) + (v(n + ox) - v(n)) * fx;
+    const float c10 = v(n + oy) + (v(n + oy + ox) - v(n + oy)) * fx;
+    const float c01 = v(n + oz) + (v(n + oz + ox) - v(n + oz)) * fx;
+    const float c11 = v(n + oz + oy) + (v(n + oz + oy + ox) - v(n + oz + oy)) * fx;
+    const float c0 = c00 + (c10 - c00) * fy;
+    const float c1 = c01 + (c11 - c01) * fy;
+    out[c] = c0 + (c1 - c0) * fz;
+  }
+}
+
 }  // namespace surfdiff

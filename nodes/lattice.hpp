@@ -47,4 +47,8 @@ struct ScalarField {
   bool contains(const Vec3& p) const;
 };
 
+// Trilinear sample of a packed (value, ∂x, ∂y, ∂z) lattice at world position p, clamped like
+// ScalarField::sample; the same arithmetic as sample_packed() in the OpenCL kernels.
+void sample_packed(const std::vector<float>& packed, const Lattice& lattice, const Vec3& p, float out[4]);
+
 }  // namespace surfdiff

@@ -1,0 +1,38 @@
+// Command-line options shared by several subcommands (structure selection, surface, device).
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "nodes/gaussian_density.hpp"
+#include "nodes/regularisation.hpp"
+#include "nodes/structure.hpp"
+
+namespace CLI {
+class App;
+}
+namespace surfdiff::ocl {
+class Context;
+}
+
+namespace surfdiff::app {
+
+struct SurfaceOptions {
+  StructureOptions structure;
+  DensityOptions density;
+  RegularisationOptions regularisation;
+  std::string device = "auto";
+};
+
+// Adds --spacing --iso --radius-scale --cutoff --padding --max-voxels --regularize --hydrogens
+// --keep-waters --no-hetero --chains --device to cmd, bound to o.
+void add_surface_options(CLI::App& cmd, SurfaceOptions& o);
+
+// The OpenCL context for --device, created once per process.
+std::shared_ptr<ocl::Context> opencl_context(const std::string& device);
+
+// Milliseconds since `start` (steady clock).
+double ms_since(double start);
+double now_ms();
+
+}  // namespace surfdiff::app

@@ -1,0 +1,62 @@
+// Gaussian ("meta ball") density of a molecule on a lattice (SPEC.md §3), kept as an OpenVDB grid.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "nodes/lattice.hpp"
+#include "nodes/structure.hpp"
+
+namespace surfdiff {
+namespace ocl {
+class Context;
+}
+
+struct DensityOptions {
+  float spacing = 2.0f;          // Δ, Å (original default; the paper's Table 1 sizes are at ≈1 Å)
+  float iso = 0.5f;              // the surface is ρ = iso (ρ has peak 1 per atom)
+  float radius_scale = 1.0f;     // σ_i = radius_scale · r_i
+  float cutoff_sigma = 4.0f;     // contributions beyond cutoff_sigma · σ_i are dropped
+  float padding_voxels = 10.0f;  // box = atoms ± (max r_i · radius_scale + padding_voxels · Δ)
+  bool include_hydrogens = false;  // hydrogens widen the surface; off so that files with and
+                                   // without H (crystal vs MD) give comparable surfaces
+  std::size_t max_voxels = 200'000'000;  // refuse larger lattices before allocating
+
+  // Throws InputError("--spacing", ...) etc. for values out of range.
+  void validate() const;
+};
+
+// An atom as the density sees it: centre and σ.
+struct DensityAtom {
+  Vec3 position;
+  float sigma;
+};
+
+// The atoms of a structure that make its surface under these options, with σ_i.
+// Throws InputError(structure.path, ...) when none remain.
+std::vector<DensityAtom> density_atoms(const Structure& s, const DensityOptions& o);
+
+// The lattice a molecule's density lives on: its atoms' box padded as in DensityOptions,
+// aligned to spacing·ℤ³. Throws InputError("--spacing", ...) when it exceeds max_voxels.
+Lattice density_lattice(const std::vector<DensityAtom>& atoms, const DensityOptions& o);
+// The smallest aligned lattice holding both (for a pair after alignment).
+Lattice union_lattice(const Lattice& a, const Lattice& b);
+
+struct VdbDensity;  // the OpenVDB FloatGrid (see nodes/vdb_density.hpp)
+
+struct Density {
+  ScalarField field;                        // dense copy for the kernels and extraction
+  std::shared_ptr<const VdbDensity> vdb;    // sparse openvdb::FloatGrid with the same values
+  std::size_t vdb_active_voxels = 0;        // voxels the sparse grid stores (ρ > 0 within cut-off)
+};
+
+// ρ(x) = Σ exp(−|x − x_i|² / (2σ_i²)) at every node of `lattice`. With ctx the sum runs as an
+// OpenCL kernel, without it in plain serial C++ (the reference).
+Density gaussian_density(const std::vector<DensityAtom>& atoms, const Lattice& lattice,
+                         const DensityOptions& o, const ocl::Context* ctx);
+
+// Writes the density's OpenVDB grid (named "density") to a .vdb file.
+void write_vdb(const Density& d, const std::string& path);
+
+}  // namespace surfdiff

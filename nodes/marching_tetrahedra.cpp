@@ -1,0 +1,129 @@
+#include "nodes/marching_tetrahedra.hpp"
+
+#include <cstdint>
+#include <vector>
+
+#include "nodes/tetrahedra_tables.hpp"
+
+namespace surfdiff {
+
+namespace {
+
+// A value exactly at iso would put a vertex on a lattice node, where several edges would each
+// make their own copy of it; nudging such values just inside keeps every vertex strictly
+// inside its edge.
+inline float nudged(float v, float iso) { return v == iso ? iso * (1.0f + 1e-6f) : v; }
+
+struct Extractor {
+  const ScalarField& f;
+  float iso;
+  Surface& out;
+  std::vector<std::int32_t> edge_vertex;  // 7 slots per node (directions 1..7), −1 = none
+
+  float value(std::size_t node) const { return nudged(f.values[node], iso); }
+
+  std::uint32_t vertex_on_edge(int i, int j, int k, int p, int q) {
+    const int dir = q & ~p;
+    const int* dp = tetrahedra::kDirection[p];
+    const int* dd = tetrahedra::kDirection[dir];
+    const int ai = i + dp[0], aj = j + dp[1], ak = k + dp[2];
+    const std::size_t a = f.lattice.index(ai, aj, ak);
+    std::int32_t& slot = edge_vertex[7 * a + std::size_t(dir - 1)];
+    if (slot >= 0) return std::uint32_t(slot);
+    const std::size_t b = f.lattice.index(ai + dd[0], aj + dd[1], ak + dd[2]);
+    const float fa = value(a), fb = value(b);
+    const float t = (iso - fa) / (fb - fa);
+    const Vec3 pa = f.lattice.node(ai, aj, ak);
+    const Vec3 step = Vec3(float(dd[0]), float(dd[1]), float(dd[2])) * f.lattice.spacing;
+    slot = std::int32_t(out.mesh.positions.size());
+    out.mesh.positions.push_back(pa + step * t);
+    return std::uint32_t(slot);
+  }
+
+  // Adds triangle (a, b, c) turned so that its normal has a positive dot with `outward`.
+  void emit(std::uint32_t a, std::uint32_t b, std::uint32_t c, const Vec3& outward) {
+    const auto& P = out.mesh.positions;
+    const Vec3 n = cross(P[b] - P[a], P[c] - P[a]);
+    if (dot(n, outward) < 0) std::swap(b, c);
+    out.mesh.triangles.push_back({a, b, c});
+  }
+
+  void cell(int i, int j, int k) {
+    float v[8];
+    Vec3 corner[8];
+    int inside_mask = 0;
+    for (int c = 0; c < 8; ++c) {
+      const int* d = tetrahedra::kDirection[c];
+      v[c] = value(f.lattice.index(i + d[0], j + d[1], k + d[2]));
+      corner[c] = Vec3(float(d[0]), float(d[1]), float(d[2]));
+      if (v[c] >= iso) inside_mask |= 1 << c;
+    }
+    if (inside_mask == 0 || inside_mask == 0xff) return;
+    out.active[f.lattice.index(i, j, k)] = 1;
+
+    for (const auto& tet : tetrahedra::kCorners) {
+      int in[4], outv[4], nin = 0, nout = 0;
+      for (int c : tet) (inside_mask >> c & 1 ? in[nin++] : outv[nout++]) = c;
+      if (nin == 0 || nout == 0) continue;
+      // Any vector from the inside corners to the outside ones points down the density.
+      Vec3 mean_in, mean_out;
+      for (int a = 0; a < nin; ++a) mean_in += corner[in[a]] / float(nin);
+      for (int a = 0; a < nout; ++a) mean_out += corner[outv[a]] / float(nout);
+      const Vec3 outward = mean_out - mean_in;
+      auto edge = [&](int p, int q) {
+        return (p & ~q) == 0 ? vertex_on_edge(i, j, k, p, q) : vertex_on_edge(i, j, k, q, p);
+      };
+      if (nin == 1 || nout == 1) {
+        const int apex = nin == 1 ? in[0] : outv[0];
+        const int* rest = nin == 1 ? outv : in;
+        emit(edge(apex, rest[0]), edge(apex, rest[1]), edge(apex, rest[2]), outward);
+      } else {
+        // Two in, two out: the four crossed edges form the cycle i0o0, i0o1, i1o1, i1o0.
+        const std::uint32_t e00 = edge(in[0], outv[0]), e01 = edge(in[0], outv[1]),
+                            e11 = edge(in[1], outv[1]), e10 = edge(in[1], outv[0]);
+        emit(e00, e01, e11, outward);
+        emit(e00, e11, e10, outward);
+      }
+    }
+  }
+};
+
+}  // namespace
+
+std::vector<std::uint8_t> active_cells(const ScalarField& density, float iso) {
+  const Lattice& l = density.lattice;
+  std::vector<std::uint8_t> active(l.voxels(), 0);
+  for (int k = 0; k + 1 < l.nz; ++k)
+    for (int j = 0; j + 1 < l.ny; ++j)
+      for (int i = 0; i + 1 < l.nx; ++i) {
+        int inside = 0;
+        for (int c = 0; c < 8; ++c) {
+          const int* d = tetrahedra::kDirection[c];
+          inside += nudged(density.at(i + d[0], j + d[1], k + d[2]), iso) >= iso;
+        }
+        active[l.index(i, j, k)] = inside != 0 && inside != 8;
+      }
+  return active;
+}
+
+Surface marching_tetrahedra(const ScalarField& density, const MarchingTetrahedraOptions& o) {
+  Surface s;
+  s.lattice = density.lattice;
+  s.iso = o.iso;
+  s.active.assign(density.lattice.voxels(), 0);
+  Extractor ex{density, o.iso, s, std::vector<std::int32_t>(7 * density.lattice.voxels(), -1)};
+  const Lattice& l = density.lattice;
+  for (int k = 0; k + 1 < l.nz; ++k)
+    for (int j = 0; j + 1 < l.ny; ++j)
+      for (int i = 0; i + 1 < l.nx; ++i) ex.cell(i, j, k);
+  // Outward normals from the density gradient, area-weighted face normals where it vanishes.
+  s.mesh.normals.resize(s.mesh.positions.size());
+  const std::vector<Vec3> face_based = vertex_normals(s.mesh);
+  for (std::size_t v = 0; v < s.mesh.positions.size(); ++v) {
+    const Vec3 g = density.gradient(s.mesh.positions[v]);
+    s.mesh.normals[v] = norm(g) > 1e-12f ? -normalized(g) : face_based[v];
+  }
+  return s;
+}
+
+}  // namespace surfdiff

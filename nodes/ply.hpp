@@ -1,0 +1,34 @@
+// Binary PLY meshes with extra per-vertex and per-face properties (ParaView, MeshLab, Blender).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "nodes/mesh.hpp"
+
+namespace surfdiff {
+
+struct PlyProperty {
+  std::string name;           // e.g. "d_phi"
+  std::vector<float> values;  // one per vertex (or per face)
+};
+
+struct PlyData {
+  Mesh mesh;
+  std::vector<PlyProperty> vertex_properties;  // beyond x y z nx ny nz
+  std::vector<PlyProperty> face_properties;
+  std::vector<std::string> comments;
+  const PlyProperty* vertex_property(const std::string& name) const;
+  const PlyProperty* face_property(const std::string& name) const;
+};
+
+// Binary little-endian PLY: vertex x y z [nx ny nz] [extra float properties], face
+// vertex_indices (uchar count, int indices) [extra float properties]. Written atomically.
+void write_ply(const std::string& path, const PlyData& data);
+
+// Reads what write_ply writes (binary little endian or ASCII, float/double/int/uchar
+// properties). Throws InputError(path, ...) on anything else or a truncated file.
+PlyData read_ply(const std::string& path);
+
+}  // namespace surfdiff

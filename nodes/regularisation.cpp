@@ -1,0 +1,173 @@
+#include "nodes/regularisation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "nodes/error.hpp"
+#include "opencl/regularisation.hpp"
+
+namespace surfdiff {
+
+void RegularisationOptions::validate() const {
+  if (iterations < 0) throw InputError("--regularize", "must be ≥ 0 iterations");
+  if (!(external_weight >= 0 && external_weight <= 1))
+    throw InputError("--regularize", "external weight μ must lie in [0, 1]");
+  if (projection_steps < 0) throw InputError("--regularize", "projection steps must be ≥ 0");
+  if (!(tension >= 0 && rigidity >= 0 && force_scale > 0 && initial_step > 0 &&
+        freeze_displacement > 0))
+    throw InputError("--regularize", "τ, ρ must be ≥ 0 and σ, steps > 0");
+}
+
+void vertex_adjacency(const Mesh& mesh, std::vector<int>& start, std::vector<int>& neighbours) {
+  const std::size_t n = mesh.positions.size();
+  std::vector<std::vector<int>> adj(n);
+  for (const Triangle& t : mesh.triangles)
+    for (int e = 0; e < 3; ++e) {
+      adj[t[e]].push_back(int(t[(e + 1) % 3]));
+      adj[t[e]].push_back(int(t[(e + 2) % 3]));
+    }
+  start.assign(n + 1, 0);
+  neighbours.clear();
+  for (std::size_t v = 0; v < n; ++v) {
+    std::sort(adj[v].begin(), adj[v].end());
+    adj[v].erase(std::unique(adj[v].begin(), adj[v].end()), adj[v].end());
+    neighbours.insert(neighbours.end(), adj[v].begin(), adj[v].end());
+    start[v + 1] = int(neighbours.size());
+  }
+}
+
+namespace {
+
+float first_order_distance(const std::vector<float>& packed, const Lattice& l, const Vec3& p,
+                           float iso) {
+  float s[4];
+  sample_packed(packed, l, p, s);
+  const float g = std::sqrt(s[1] * s[1] + s[2] * s[2] + s[3] * s[3]);
+  return g > 1e-12f ? std::fabs(s[0] - iso) / g : 0.0f;
+}
+
+// The serial reference, step for step the arithmetic of kernels/regularisation.cl.
+int regularise_serial(std::vector<Vec3>& pos, const std::vector<int>& start,
+                      const std::vector<int>& nb, const std::vector<float>& packed,
+                      const Lattice& l, const RegularisationOptions& o, std::size_t& frozen_count) {
+  const std::size_t n = pos.size();
+  std::vector<Vec3> lap(n), next(n);
+  std::vector<float> step(n, o.initial_step * l.spacing);
+  std::vector<int> side(n, 0), frozen(n, 0);
+  const float freeze_len = o.freeze_displacement * l.spacing;
+  int it = 0;
+  for (; it < o.iterations; ++it) {
+    for (std::size_t v = 0; v < n; ++v) {
+      Vec3 sum;
+      for (int a = start[v]; a < start[v + 1]; ++a) sum += pos[std::size_t(nb[std::size_t(a)])];
+      const int count = start[v + 1] - start[v];
+      lap[v] = count > 0 ? sum / float(count) - pos[v] : Vec3{};
+    }
+    for (std::size_t v = 0; v < n; ++v) {
+      if (frozen[v]) { next[v] = pos[v]; continue; }
+      Vec3 sum;
+      for (int a = start[v]; a < start[v + 1]; ++a) sum += lap[std::size_t(nb[std::size_t(a)])];
+      const int count = start[v + 1] - start[v];
+      const Vec3 lap2 = count > 0 ? sum / float(count) - lap[v] : Vec3{};
+      Vec3 f_int = lap[v] * o.tension - lap2 * o.rigidity;
+      float s[4];
+      sample_packed(packed, l, pos[v], s);
+      const float glen = std::sqrt(s[1] * s[1] + s[2] * s[2] + s[3] * s[3]);
+      Vec3 f_ext;
+      if (glen > 1e-12f) {
+        const Vec3 outward = Vec3(-s[1], -s[2], -s[3]) / glen;
+        f_int -= outward * dot(f_int, outward);
+        const float d = (s[0] - o.iso) / glen;
+        const int sgn = d > 0.0f ? 1 : -1;
+        if (side[v] != 0 && side[v] != sgn) step[v] *= 0.5f;
+        side[v] = sgn;
+        f_ext = outward * (float(sgn) * std::fmin(step[v], std::fabs(d)));
+      }
+      const Vec3 disp = (f_int * (1.0f - o.external_weight) + f_ext * o.external_weight) * o.force_scale;
+      next[v] = pos[v] + disp;
+      if (norm(disp) < freeze_len) frozen[v] = 1;
+    }
+    std::swap(pos, next);
+    if ((it + 1) % 5 == 0 &&
+        std::count(frozen.begin(), frozen.end(), 1) == std::ptrdiff_t(n)) {
+      ++it;
+      break;
+    }
+  }
+  frozen_count = std::size_t(std::count(frozen.begin(), frozen.end(), 1));
+  if (o.iterations > 0) {
+    const float max_move = 0.25f * l.spacing;
+    for (Vec3& p : pos)
+      for (int s = 0; s < o.projection_steps; ++s) {
+        float f[4];
+        sample_packed(packed, l, p, f);
+        const float g2 = f[1] * f[1] + f[2] * f[2] + f[3] * f[3];
+        if (g2 < 1e-24f) break;
+        Vec3 move = Vec3(f[1], f[2], f[3]) * (-(f[0] - o.iso) / g2);
+        const float len = norm(move);
+        if (len > max_move) move *= max_move / len;
+        p += move;
+      }
+  }
+  return it;
+}
+
+}  // namespace
+
+float max_level_set_distance(const Mesh& mesh, const ScalarField& density, float iso) {
+  const std::vector<float> packed = density.packed_with_gradient();
+  float worst = 0;
+  for (const Vec3& p : mesh.positions)
+    worst = std::max(worst, first_order_distance(packed, density.lattice, p, iso));
+  return worst;
+}
+
+RegularisationReport regularise(Mesh& mesh, const ScalarField& density,
+                                const RegularisationOptions& o, const ocl::Context* ctx) {
+  o.validate();
+  RegularisationReport r;
+  const std::vector<float> packed = density.packed_with_gradient();
+  const Lattice& l = density.lattice;
+  for (const Vec3& p : mesh.positions)
+    r.max_distance_before = std::max(r.max_distance_before, first_order_distance(packed, l, p, o.iso));
+  if (o.iterations > 0 && !mesh.positions.empty()) {
+    std::vector<int> start, nb;
+    vertex_adjacency(mesh, start, nb);
+    if (ctx) {
+      std::vector<float> pos4(4 * mesh.positions.size(), 0.0f);
+      for (std::size_t v = 0; v < mesh.positions.size(); ++v)
+        for (int a = 0; a < 3; ++a) pos4[4 * v + std::size_t(a)] = mesh.positions[v][a];
+      ocl::PackedLattice pl;
+      pl.values = &packed;
+      for (int a = 0; a < 3; ++a) pl.origin[a] = l.origin[a];
+      pl.spacing = l.spacing;
+      pl.nx = l.nx; pl.ny = l.ny; pl.nz = l.nz;
+      const ocl::RegularisationParams params{o.tension, o.rigidity, o.force_scale,
+                                             o.external_weight, o.iso,
+                                             o.freeze_displacement * l.spacing,
+                                             o.initial_step * l.spacing, o.iterations,
+                                             o.projection_steps, 0.25f * l.spacing};
+      const ocl::RegularisationRun run = ocl::regularise(*ctx, pos4, start, nb, pl, params);
+      r.iterations = run.iterations;
+      r.frozen = run.frozen;
+      for (std::size_t v = 0; v < mesh.positions.size(); ++v)
+        mesh.positions[v] = Vec3(pos4[4 * v], pos4[4 * v + 1], pos4[4 * v + 2]);
+    } else {
+      r.iterations = regularise_serial(mesh.positions, start, nb, packed, l, o, r.frozen);
+    }
+  }
+  for (const Vec3& p : mesh.positions)
+    r.max_distance = std::max(r.max_distance, first_order_distance(packed, l, p, o.iso));
+  // Normals follow the moved vertices.
+  mesh.normals.resize(mesh.positions.size());
+  const std::vector<Vec3> face_based = vertex_normals(mesh);
+  for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
+    float s[4];
+    sample_packed(packed, l, mesh.positions[v], s);
+    const Vec3 g(s[1], s[2], s[3]);
+    mesh.normals[v] = norm(g) > 1e-12f ? -normalized(g) : face_based[v];
+  }
+  return r;
+}
+
+}  // namespace surfdiff

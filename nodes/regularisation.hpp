@@ -1,0 +1,49 @@
+// Mesh regularisation by a deformable model that relaxes the mesh on its level set (SPEC.md §5).
+#pragma once
+
+#include <vector>
+
+#include "nodes/lattice.hpp"
+#include "nodes/mesh.hpp"
+
+namespace surfdiff {
+namespace ocl {
+class Context;
+}
+
+struct RegularisationOptions {
+  int iterations = 10;            // cap (paper: about 10 iterations to converge); 0 = off
+  float tension = 0.5f;           // τ, weight of the umbrella Laplacian Δs
+  float rigidity = 0.5f;          // ρ, weight of Δ²s
+  float force_scale = 1.0f;       // σ
+  float external_weight = 0.5f;   // μ: 0 would be pure smoothing (MegaMol's defect), 1 no smoothing
+  float initial_step = 0.5f;      // × Δ: the largest external move; halves at each crossing
+  float freeze_displacement = 1e-3f;  // × Δ: a vertex that moves less than this stops
+  int projection_steps = 16;      // Newton steps onto ρ = iso at the end (0 = none)
+  float iso = 0.5f;
+
+  void validate() const;  // InputError("--regularize", ...) for values out of range
+};
+
+struct RegularisationReport {
+  int iterations = 0;
+  std::size_t frozen = 0;           // vertices that stopped before the cap
+  float max_distance = 0;           // max first-order distance |ρ − iso| / |∇ρ| after, Å
+  float max_distance_before = 0;    // the same before, Å
+};
+
+// Internal forces are projected on the tangent plane (−∇ρ/|∇ρ| is the normal), so they even
+// out the triangles without shrinking the surface; the external force pulls each vertex back
+// to ρ = iso along the normal, by at most its step, which halves whenever the vertex changes
+// side (sign flip). A few Newton steps along ∇ρ end it, so the smoothing leaves every vertex
+// on the level set (the steps are at most Δ/2 long). With ctx the iterations run as OpenCL kernels, else in serial C++.
+RegularisationReport regularise(Mesh& mesh, const ScalarField& density,
+                                const RegularisationOptions& o, const ocl::Context* ctx);
+
+// Max first-order distance of the mesh's vertices from the level set ρ = iso, Å.
+float max_level_set_distance(const Mesh& mesh, const ScalarField& density, float iso);
+
+// Each vertex's neighbours (sorted, unique) in CSR form: start has V + 1 entries.
+void vertex_adjacency(const Mesh& mesh, std::vector<int>& start, std::vector<int>& neighbours);
+
+}  // namespace surfdiff
