@@ -1,0 +1,106 @@
+// The OpenCL runtime layer: device choice, error names, build logs, missing platforms.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "opencl/context.hpp"
+#include "test_support.hpp"
+
+using namespace surfdiff;
+
+TEST(OpenCL, ListsDevicesAndChoosesByTypeOrNumber) {
+  const auto all = ocl::list_devices();
+  ASSERT_FALSE(all.empty());
+  for (std::size_t i = 0; i < all.size(); ++i) EXPECT_EQ(all[i].index, int(i));
+  EXPECT_EQ(ocl::choose_device("0").device_id, all[0].device_id);
+  bool has_cpu = false, has_gpu = false;
+  for (const auto& d : all) (d.gpu ? has_gpu : has_cpu) = true;
+  if (has_cpu) EXPECT_FALSE(ocl::choose_device("cpu").gpu);
+  if (!has_gpu) {
+    try {
+      ocl::choose_device("gpu");
+      ADD_FAILURE() << "expected an error";
+    } catch (const ocl::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("no gpu device"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(ocl::choose_device("99"), ocl::Error);
+  EXPECT_THROW(ocl::choose_device("fast"), ocl::Error);
+}
+
+TEST(OpenCL, ErrorCodesHaveNames) {
+  EXPECT_EQ(ocl::error_name(CL_OUT_OF_RESOURCES), "CL_OUT_OF_RESOURCES");
+  EXPECT_EQ(ocl::error_name(CL_INVALID_WORK_GROUP_SIZE), "CL_INVALID_WORK_GROUP_SIZE");
+  EXPECT_EQ(ocl::error_name(-9999), "CL_UNKNOWN_ERROR(-9999)");
+  EXPECT_STREQ(ocl::Error("clFinish", CL_OUT_OF_HOST_MEMORY).what(), "clFinish: CL_OUT_OF_HOST_MEMORY");
+}
+
+TEST(OpenCL, AKernelThatFailsToBuildShowsTheCompilerLog) {
+  auto ctx = ocl::Context::create("auto");
+  try {
+    ctx->kernel_from_source("broken.cl", "__kernel void k(__global float* a) { a[0] = undeclared_thing; }", "k");
+    ADD_FAILURE() << "expected a build failure";
+  } catch (const ocl::Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("broken.cl"), std::string::npos) << what;
+    EXPECT_NE(what.find("CL_BUILD_PROGRAM_FAILURE"), std::string::npos) << what;
+    EXPECT_NE(what.find("undeclared_thing"), std::string::npos) << what;  // from the log
+  }
+}
+
+TEST(OpenCL, KernelsRunAndProgramsAreCachedPerOptions) {
+  auto ctx = ocl::Context::create("auto");
+  const char* src = "__kernel void scale(__global float* a, float s, int n) {"
+                    " int i = get_global_id(0); if (i >= n) return; a[i] *= s * FACTOR; }";
+  std::vector<float> v(1000);
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = float(i);
+  ocl::Buffer b = ctx->upload(v);
+  ocl::Kernel k = ctx->kernel_from_source("scale.cl", src, "scale", "-DFACTOR=2.0f");
+  k.args(b, 1.5f, int(v.size()));
+  ctx->launch(k, v.size(), 64);  // 1000 is not a multiple of 64: the guard matters
+  ctx->download(b, v);
+  EXPECT_FLOAT_EQ(v[999], 999.0f * 3.0f);
+  // A forked context shares the device and the program cache, with its own queue.
+  auto other = ctx->fork();
+  EXPECT_NE(other->queue(), ctx->queue());
+  EXPECT_EQ(other->context(), ctx->context());
+}
+
+TEST(OpenCL, EveryShippedKernelBuilds) {
+  auto ctx = ocl::Context::create("auto");
+  for (const char* file : {"gaussian_density.cl", "regularisation.cl"})
+    EXPECT_NO_THROW(ocl::kernel_source(file)) << file;
+  EXPECT_NO_THROW(ctx->kernel("gaussian_density.cl", "gaussian_density"));
+  EXPECT_NO_THROW(ctx->kernel("regularisation.cl", "regularise_step"));
+  EXPECT_THROW(ocl::kernel_source("nonexistent.cl"), ocl::Error);
+}
+
+TEST(OpenCLCommandLine, DevicesListsThePlatform) {
+  const auto r = test::run({test::surfdiff_binary(), "devices"});
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find(ocl::list_devices()[0].name), std::string::npos) << r.out;
+}
+
+TEST(OpenCLCommandLine, NoPlatformGivesTheInstallHint) {
+  const std::string empty = test::scratch_dir("no_icd");
+  ::setenv("OCL_ICD_VENDORS", empty.c_str(), 1);
+  const auto r = test::run({test::surfdiff_binary(), "devices"});
+  ::unsetenv("OCL_ICD_VENDORS");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find("pocl-opencl-icd"), std::string::npos) << r.out;
+}
+
+TEST(OpenCLCommandLine, ABrokenKernelFileShowsItsBuildLog) {
+  const std::string dir = test::scratch_dir("broken_kernels");
+  for (const char* f : {"gaussian_density.cl", "regularisation.cl"})
+    test::write_file(dir + "/" + f, "__kernel void gaussian_density() { syntax error here }\n");
+  ::setenv("SURFDIFF_KERNEL_DIR", dir.c_str(), 1);
+  const std::string out = dir + "/out.ply";
+  const auto r = test::run({test::surfdiff_binary(), "surface", test::data("zinc_fingers/1znf.pdb"), "-o", out});
+  ::unsetenv("SURFDIFF_KERNEL_DIR");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find("build log"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("gaussian_density.cl"), std::string::npos) << r.out;
+  EXPECT_FALSE(test::file_exists(out));
+}
