@@ -44,6 +44,7 @@ include(EmbedKernels)
 
 add_subdirectory(opencl)
 add_subdirectory(nodes)
+add_subdirectory(graph)
 add_subdirectory(apps)
 
 if(SURFDIFF_BUILD_TESTS)

@@ -22,6 +22,7 @@ void add(CLI::App& app, Runner (*make)(CLI::App&)) {
 void register_commands(CLI::App& app) {
   add(app, add_devices_command);
   add(app, add_surface_command);
+  add(app, add_pair_command);
 }
 
 int run_selected(CLI::App& app) {

@@ -19,5 +19,6 @@ int run_selected(CLI::App& app);
 using Runner = std::function<int()>;
 Runner add_devices_command(CLI::App& app);
 Runner add_surface_command(CLI::App& app);
+Runner add_pair_command(CLI::App& app);
 
 }  // namespace surfdiff::app

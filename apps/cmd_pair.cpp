@@ -1,0 +1,97 @@
+// surfdiff pair SOURCE TARGET -o DIR: map S onto T and compare (SPEC.md §2, §6–§10).
+#include <cstdio>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/commands.hpp"
+#include "apps/options.hpp"
+#include "graph/pair_chain.hpp"
+#include "graph/pair_output.hpp"
+#include "nodes/error.hpp"
+#include "opencl/context.hpp"
+
+namespace surfdiff::app {
+
+namespace {
+struct Args {
+  std::string source, target, output, potential = "auto", align_atoms = "backbone";
+  int source_model = 1, target_model = 1;
+  SurfaceOptions surface;
+  PairOptions pair;
+};
+
+Structure pick_model(const std::string& path, int model, const StructureOptions& so, const char* option) {
+  std::vector<Structure> all = read_structures(path, so);
+  if (model < 1 || model > int(all.size()))
+    throw InputError(option, path + " has " + std::to_string(all.size()) + " model(s); got " + std::to_string(model));
+  return std::move(all[std::size_t(model - 1)]);
+}
+
+int run_pair(Args& a) {
+  PairOptions& o = a.pair;
+  o.structure = a.surface.structure;
+  o.density = a.surface.density;
+  o.regularisation = a.surface.regularisation;
+  o.alignment.atoms = parse_alignment_atoms(a.align_atoms);
+  const PotentialOptions parsed = parse_potential(a.potential);
+  o.potential.kind = parsed.kind;
+  o.potential.dx_source = parsed.dx_source;
+  o.potential.dx_target = parsed.dx_target;
+  o.validate();
+
+  const Structure s = pick_model(a.source, a.source_model, o.structure, "--source-model");
+  const Structure t = pick_model(a.target, a.target_model, o.structure, "--target-model");
+  auto ctx = opencl_context(a.surface.device);
+  const MemberProducts ms = prepare_member(s, o, o.potential.dx_source, ctx.get());
+  const MemberProducts mt = prepare_member(t, o, o.potential.dx_target, ctx.get());
+  const PairResult r = compare_pair(ms, mt, o, ctx.get());
+  write_pair_outputs(a.output, r, o, ctx->device().name);
+
+  const GlobalDescriptors& d = r.global;
+  std::printf("%s -> %s (device %s)\n", r.source_label.c_str(), r.target_label.c_str(), ctx->device().name.c_str());
+  std::printf("alignment: RMSD %.4f A over %d atoms (%d residues%s)\n", r.alignment.rmsd,
+              r.alignment.matched_atoms, r.alignment.matched_residues,
+              r.alignment.by_sequence ? ", matched by sequence" : "");
+  if (d.has_attribute)
+    std::printf("D_phi %.4f kT/e  D_sign %.4f  G %.4f A   (all triangles: %.4f, %.4f, %.4f)\n", d.D_phi,
+                d.D_sign, d.G, d.D_phi_all, d.D_sign_all, d.G_all);
+  else
+    std::printf("G %.4f A (all triangles %.4f); no potential (use --potential coulomb|apbs|dx:S,T)\n", d.G, d.G_all);
+  std::printf("unmapped area %.1f A^2 (%.2f %% of %.1f A^2)\n", d.unmapped_area, 100 * d.unmapped_fraction, d.total_area);
+  std::printf("#Vox %zu  #V %zu -> %zu after %d refinement level(s); GVF %d iterations, mapping %d steps (%zu unconverged)\n",
+              r.lattice.voxels(), r.source_vertices, r.mapped.positions.size(), r.refinement_levels,
+              r.gvf_iterations, r.map_iterations, r.map_unconverged);
+  const PairTimes& tm = r.times;
+  std::printf("t_vol %.1f  t_mesh %.1f  t_gvf %.1f  t_map %.1f  t_sub %.1f  t_back %.1f  t_meas %.1f  t_sum %.1f ms\n",
+              tm.t_vol, tm.t_mesh, tm.t_gvf, tm.t_map, tm.t_sub, tm.t_back, tm.t_meas, tm.sum());
+  std::printf("wrote %s/result.json and %s/mapped.ply\n", a.output.c_str(), a.output.c_str());
+  return 0;
+}
+}  // namespace
+
+Runner add_pair_command(CLI::App& app) {
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand("pair", "Map the source surface onto the target and compare them");
+  cmd->add_option("source", args->source, "Source structure S (PDB, mmCIF or PQR)")->required();
+  cmd->add_option("target", args->target, "Target structure T")->required();
+  cmd->add_option("-o,--output", args->output, "Output directory (result.json, mapped.ply)")->required();
+  cmd->add_option("--potential", args->potential, "auto | none | coulomb | apbs | dx:S.dx,T.dx")->capture_default_str();
+  cmd->add_option("--source-model", args->source_model, "Model of a multi-model source file")->capture_default_str();
+  cmd->add_option("--target-model", args->target_model, "Model of a multi-model target file")->capture_default_str();
+  cmd->add_option("--align-atoms", args->align_atoms, "backbone | ca | heavy")->capture_default_str();
+  PairOptions& p = args->pair;
+  cmd->add_option("--gvf-iterations", p.gvf.iterations, "GVF iterations (Eq. 5)")->capture_default_str();
+  cmd->add_option("--gvf-dt", p.gvf.dt, "GVF time step, lattice units (≤ 1/6)")->capture_default_str();
+  cmd->add_option("--gvf-tolerance", p.gvf.tolerance, "Stop the GVF when the max change falls below this")->capture_default_str();
+  cmd->add_option("--map-step", p.mapping.initial_step, "Initial mapping step, × spacing")->capture_default_str();
+  cmd->add_option("--map-freeze-step", p.mapping.freeze_step, "A vertex freezes below this step, × spacing")->capture_default_str();
+  cmd->add_option("--map-iterations", p.mapping.max_iterations, "Mapping steps at most")->capture_default_str();
+  cmd->add_option("--refine-levels", p.refinement.max_level, "Refinement rounds (0 = off)")->capture_default_str();
+  cmd->add_option("--refine-edge", p.refinement.max_edge, "Split edges longer than this, × spacing")->capture_default_str();
+  cmd->add_option("--apbs-cache", p.potential.apbs.cache_dir, "Cache directory for APBS maps");
+  add_surface_options(*cmd, args->surface);
+  return [args]() { return run_pair(*args); };
+}
+
+}  // namespace surfdiff::app

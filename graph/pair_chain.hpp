@@ -1,0 +1,99 @@
+// The pair comparison as one chain of nodes: per-member products, then source → target mapping.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "nodes/alignment.hpp"
+#include "nodes/apbs_runner.hpp"
+#include "nodes/attribute_sampling.hpp"
+#include "nodes/coulomb_potential.hpp"
+#include "nodes/descriptors.hpp"
+#include "nodes/gaussian_density.hpp"
+#include "nodes/mapping.hpp"
+#include "nodes/refinement.hpp"
+#include "nodes/regularisation.hpp"
+#include "nodes/structure.hpp"
+#include "nodes/surface.hpp"
+#include "nodes/two_way_gvf.hpp"
+#include "nodes/unmapped_triangles.hpp"
+
+namespace surfdiff {
+namespace ocl {
+class Context;
+}
+
+// Where each member's electrostatic potential φ (kT/e) comes from.
+struct PotentialOptions {
+  enum class Kind { Auto, None, Dx, Coulomb, Apbs };
+  Kind kind = Kind::Auto;  // Auto: Coulomb for members with charges (PQR), else none
+  std::string dx_source, dx_target;  // Kind::Dx: one APBS map per member of the pair
+  ApbsOptions apbs;
+  CoulombOptions coulomb;
+};
+// "auto", "none", "coulomb", "apbs" or "dx:SOURCE.dx,TARGET.dx"; InputError("--potential").
+PotentialOptions parse_potential(const std::string& spec);
+const char* to_string(PotentialOptions::Kind k);
+
+struct PairOptions {
+  StructureOptions structure;
+  DensityOptions density;
+  RegularisationOptions regularisation;
+  AlignmentOptions alignment;
+  GvfOptions gvf;
+  MappingOptions mapping;
+  RefinementOptions refinement;
+  UnmappedOptions unmapped;
+  PotentialOptions potential;
+  void validate() const;  // every step's options; InputError naming the option
+};
+
+// What a member contributes to every pair it is in: computed once, shared read-only.
+struct MemberProducts {
+  Structure structure;
+  std::vector<DensityAtom> atoms;
+  Density density;      // own frame, own lattice
+  Surface surface;      // regularised mesh, own frame
+  std::shared_ptr<const ScalarAttribute> potential;  // null: no attribute
+  RegularisationReport regularisation;
+  double t_vol = 0, t_mesh = 0, t_potential = 0;     // ms
+};
+
+// dx_path: the member's map when options.potential.kind is Dx.
+MemberProducts prepare_member(const Structure& s, const PairOptions& o, const std::string& dx_path,
+                              const ocl::Context* ctx);
+
+struct PairTimes {  // ms, as the paper's Table 1 (SPEC.md §12)
+  double t_vol = 0, t_mesh = 0, t_gvf = 0, t_map = 0, t_sub = 0, t_back = 0, t_meas = 0;
+  double sum() const { return t_vol + t_mesh + t_gvf + t_map + t_sub + t_back + t_meas; }
+};
+
+struct PairResult {
+  std::string source_label, target_label, source_path, target_path;
+  Alignment alignment;
+  Lattice lattice;                 // the pair lattice (target frame)
+  Mesh mapped;                     // mapped positions (target frame), refined triangles
+  std::vector<Vec3> source_positions;  // each vertex's position on S, in S's own frame
+  std::vector<std::uint8_t> unmapped;  // per triangle
+  std::vector<std::uint8_t> converged; // per vertex: its path (mapping / transport) froze
+  LocalDescriptors local;
+  GlobalDescriptors global;
+  std::size_t source_vertices = 0;     // #V before refinement
+  int gvf_iterations = 0;
+  float gvf_residual = 0;
+  std::size_t border_source = 0, border_target = 0, border_both = 0;
+  int map_iterations = 0;
+  std::size_t map_unconverged = 0;
+  int refinement_levels = 0;
+  std::size_t refined_vertices = 0, backtrack_unconverged = 0;
+  PairTimes times;
+};
+
+// Maps S onto T and measures the differences (SPEC.md §2, §6–§10). Member products' t_vol and
+// t_mesh are added to the pair's when include_member_times (a cold pair, as in the paper).
+PairResult compare_pair(const MemberProducts& source, const MemberProducts& target,
+                        const PairOptions& o, const ocl::Context* ctx,
+                        bool include_member_times = true);
+
+}  // namespace surfdiff

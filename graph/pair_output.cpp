@@ -1,0 +1,123 @@
+#include "graph/pair_output.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "nodes/atomic_file.hpp"
+#include "nodes/error.hpp"
+#include "nodes/ply.hpp"
+
+namespace surfdiff {
+
+using nlohmann::json;
+
+namespace {
+
+json number_or_null(double v, bool present) { return present && std::isfinite(v) ? json(v) : json(nullptr); }
+
+}  // namespace
+
+json pair_options_json(const PairOptions& o) {
+  return {
+      {"density", {{"spacing", o.density.spacing}, {"iso", o.density.iso},
+                   {"radius_scale", o.density.radius_scale}, {"cutoff_sigma", o.density.cutoff_sigma},
+                   {"padding_voxels", o.density.padding_voxels},
+                   {"include_hydrogens", o.density.include_hydrogens}}},
+      {"structure", {{"keep_waters", o.structure.keep_waters}, {"keep_hetero", o.structure.keep_hetero},
+                     {"chains", o.structure.chains}}},
+      {"regularisation", {{"iterations", o.regularisation.iterations}, {"tension", o.regularisation.tension},
+                          {"rigidity", o.regularisation.rigidity}, {"force_scale", o.regularisation.force_scale},
+                          {"external_weight", o.regularisation.external_weight},
+                          {"projection_steps", o.regularisation.projection_steps}}},
+      {"alignment", {{"atoms", to_string(o.alignment.atoms)}}},
+      {"gvf", {{"iterations", o.gvf.iterations}, {"dt", o.gvf.dt}, {"tolerance", o.gvf.tolerance}}},
+      {"mapping", {{"initial_step", o.mapping.initial_step}, {"freeze_step", o.mapping.freeze_step},
+                   {"max_iterations", o.mapping.max_iterations}}},
+      {"refinement", {{"max_level", o.refinement.max_level}, {"max_edge", o.refinement.max_edge}}},
+      {"unmapped", {{"tolerance", o.unmapped.tolerance}}},
+      {"potential", {{"kind", to_string(o.potential.kind)}, {"dx_source", o.potential.dx_source},
+                     {"dx_target", o.potential.dx_target}}},
+  };
+}
+
+json pair_result_json(const PairResult& r, const PairOptions& o, const std::string& device) {
+  const GlobalDescriptors& d = r.global;
+  const bool phi = d.has_attribute;
+  const RigidTransform& x = r.alignment.source_to_target;
+  json rotation = json::array();
+  for (int i = 0; i < 3; ++i) rotation.push_back({x.r[i][0], x.r[i][1], x.r[i][2]});
+  const PairTimes& t = r.times;
+  return {
+      {"source", {{"path", r.source_path}, {"label", r.source_label}}},
+      {"target", {{"path", r.target_path}, {"label", r.target_label}}},
+      {"descriptors",
+       {{"D_phi", number_or_null(d.D_phi, phi)}, {"D_sign", number_or_null(d.D_sign, phi)}, {"G", d.G},
+        {"D_phi_all", number_or_null(d.D_phi_all, phi)}, {"D_sign_all", number_or_null(d.D_sign_all, phi)},
+        {"G_all", d.G_all}, {"unmapped_area", d.unmapped_area}, {"unmapped_fraction", d.unmapped_fraction},
+        {"mapped_area", d.mapped_area}, {"total_area", d.total_area}, {"RMSD", r.alignment.rmsd},
+        {"units", {{"D_phi", "kT/e"}, {"G", "A"}, {"area", "A^2"}, {"RMSD", "A"}}}}},
+      {"alignment",
+       {{"rmsd", r.alignment.rmsd}, {"matched_atoms", r.alignment.matched_atoms},
+        {"matched_residues", r.alignment.matched_residues}, {"by_sequence", r.alignment.by_sequence},
+        {"atoms", to_string(o.alignment.atoms)}, {"rotation", rotation},
+        {"translation", {x.t.x, x.t.y, x.t.z}}}},
+      {"counts",
+       {{"#Vox", r.lattice.voxels()}, {"#V", r.source_vertices}, {"vertices_after_refinement", r.mapped.positions.size()},
+        {"triangles", d.triangles}, {"unmapped_triangles", d.unmapped_triangles},
+        {"lattice", {r.lattice.nx, r.lattice.ny, r.lattice.nz}}}},
+      {"gvf", {{"iterations", r.gvf_iterations}, {"residual", r.gvf_residual},
+               {"border_source", r.border_source}, {"border_target", r.border_target},
+               {"border_both", r.border_both}}},
+      {"mapping", {{"iterations", r.map_iterations}, {"unconverged", r.map_unconverged}}},
+      {"refinement", {{"levels", r.refinement_levels}, {"new_vertices", r.refined_vertices},
+                      {"backtrack_unconverged", r.backtrack_unconverged}}},
+      {"times_ms", {{"t_vol", t.t_vol}, {"t_mesh", t.t_mesh}, {"t_gvf", t.t_gvf}, {"t_map", t.t_map},
+                    {"t_sub", t.t_sub}, {"t_back", t.t_back}, {"t_meas", t.t_meas}, {"t_sum", t.sum()}}},
+      {"parameters", pair_options_json(o)},
+      {"device", device},
+  };
+}
+
+void write_pair_outputs(const std::string& dir, const PairResult& r, const PairOptions& o,
+                        const std::string& device) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError(dir, "cannot create output directory (" + ec.message() + ")");
+
+  PlyData ply;
+  ply.mesh = r.mapped;
+  ply.comments = {"surfdiff mapped surface: " + r.source_label + " onto " + r.target_label +
+                  " (target frame, A)"};
+  const std::size_t nv = r.mapped.positions.size();
+  if (r.global.has_attribute) {
+    ply.vertex_properties.push_back({"phi_source", r.local.phi_source});
+    ply.vertex_properties.push_back({"phi_target", r.local.phi_target});
+    ply.vertex_properties.push_back({"d_phi", r.local.d_phi});
+    ply.vertex_properties.push_back({"d_sign", r.local.d_sign});
+  }
+  ply.vertex_properties.push_back({"g", r.local.g});
+  PlyProperty vertex_unmapped{"unmapped", std::vector<float>(nv, 1.0f)};
+  for (std::size_t t = 0; t < r.mapped.triangles.size(); ++t)
+    if (!r.unmapped[t])
+      for (std::uint32_t v : r.mapped.triangles[t]) vertex_unmapped.values[v] = 0.0f;
+  ply.vertex_properties.push_back(std::move(vertex_unmapped));
+  PlyProperty sx{"source_x", std::vector<float>(nv)}, sy{"source_y", std::vector<float>(nv)},
+      sz{"source_z", std::vector<float>(nv)};
+  for (std::size_t v = 0; v < nv; ++v)
+    sx.values[v] = r.source_positions[v].x, sy.values[v] = r.source_positions[v].y,
+    sz.values[v] = r.source_positions[v].z;
+  ply.vertex_properties.push_back(std::move(sx));
+  ply.vertex_properties.push_back(std::move(sy));
+  ply.vertex_properties.push_back(std::move(sz));
+  PlyProperty face_unmapped{"unmapped", std::vector<float>(r.unmapped.begin(), r.unmapped.end())};
+  ply.face_properties.push_back(std::move(face_unmapped));
+  write_ply(dir + "/mapped.ply", ply);
+
+  write_file_atomically(dir + "/result.json", pair_result_json(r, o, device).dump(2) + "\n");
+}
+
+}  // namespace surfdiff

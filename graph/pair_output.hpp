@@ -1,0 +1,23 @@
+// What a pair comparison leaves on disk: DIR/result.json and DIR/mapped.ply (both atomic).
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "graph/pair_chain.hpp"
+
+namespace surfdiff {
+
+// The JSON object of result.json: descriptors, RMSD, counts, parameters, per-phase times.
+nlohmann::json pair_result_json(const PairResult& r, const PairOptions& o, const std::string& device);
+
+// The options as JSON (also used by the ensemble's summary).
+nlohmann::json pair_options_json(const PairOptions& o);
+
+// Writes DIR/mapped.ply (mapped surface with per-vertex phi_source, phi_target, d_phi, d_sign,
+// g, unmapped, source_x/y/z and per-face unmapped) and then DIR/result.json. Creates DIR.
+void write_pair_outputs(const std::string& dir, const PairResult& r, const PairOptions& o,
+                        const std::string& device);
+
+}  // namespace surfdiff

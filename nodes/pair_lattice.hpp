@@ -1,0 +1,23 @@
+// The common lattice of a pair: the target's density copied, the source's resampled after alignment.
+#pragma once
+
+#include "nodes/alignment.hpp"
+#include "nodes/gaussian_density.hpp"
+#include "nodes/lattice.hpp"
+
+namespace surfdiff {
+
+// The aligned lattice (target frame) that covers the target's lattice and the source's atoms
+// moved by source_to_target, padded as DensityOptions says.
+Lattice pair_lattice(const Lattice& target_lattice, const std::vector<DensityAtom>& source_atoms,
+                     const RigidTransform& source_to_target, const DensityOptions& o);
+
+// `field` on `dest`, a lattice of the same spacing whose nodes coincide with field's (both on
+// spacing·ℤ³): values copied, zero where field has no node.
+ScalarField embed(const ScalarField& field, const Lattice& dest);
+
+// `field` (in its own frame) seen in the frame that `to_dest` maps it to: each node x of
+// `dest` gets field(to_dest⁻¹(x)) by trilinear interpolation, zero outside field's box.
+ScalarField resample(const ScalarField& field, const RigidTransform& to_dest, const Lattice& dest);
+
+}  // namespace surfdiff
