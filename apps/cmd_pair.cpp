@@ -81,6 +81,7 @@ Runner add_pair_command(CLI::App& app) {
   cmd->add_option("--target-model", args->target_model, "Model of a multi-model target file")->capture_default_str();
   cmd->add_option("--align-atoms", args->align_atoms, "backbone | ca | heavy")->capture_default_str();
   PairOptions& p = args->pair;
+  cmd->add_flag("!--no-align", p.align, "Skip the rigid alignment (frames already superposed)");
   cmd->add_option("--gvf-iterations", p.gvf.iterations, "GVF iterations (Eq. 5)")->capture_default_str();
   cmd->add_option("--gvf-dt", p.gvf.dt, "GVF time step, lattice units (≤ 1/6)")->capture_default_str();
   cmd->add_option("--gvf-tolerance", p.gvf.tolerance, "Stop the GVF when the max change falls below this")->capture_default_str();

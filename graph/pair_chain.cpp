@@ -109,7 +109,7 @@ PairResult compare_pair(const MemberProducts& S, const MemberProducts& T, const 
   const float iso = o.density.iso;
 
   double t0 = now_ms();
-  r.alignment = align(S.structure, T.structure, o.alignment);
+  if (o.align) r.alignment = align(S.structure, T.structure, o.alignment);
   const RigidTransform& R = r.alignment.source_to_target;
   r.times.t_mesh = now_ms() - t0;
 

@@ -46,6 +46,7 @@ struct PairOptions {
   RefinementOptions refinement;
   UnmappedOptions unmapped;
   PotentialOptions potential;
+  bool align = true;  // false: use the structures as they are (pre-aligned frames, synthetic shapes)
   void validate() const;  // every step's options; InputError naming the option
 };
 

@@ -33,7 +33,7 @@ json pair_options_json(const PairOptions& o) {
                           {"rigidity", o.regularisation.rigidity}, {"force_scale", o.regularisation.force_scale},
                           {"external_weight", o.regularisation.external_weight},
                           {"projection_steps", o.regularisation.projection_steps}}},
-      {"alignment", {{"atoms", to_string(o.alignment.atoms)}}},
+      {"alignment", {{"enabled", o.align}, {"atoms", to_string(o.alignment.atoms)}}},
       {"gvf", {{"iterations", o.gvf.iterations}, {"dt", o.gvf.dt}, {"tolerance", o.gvf.tolerance}}},
       {"mapping", {{"initial_step", o.mapping.initial_step}, {"freeze_step", o.mapping.freeze_step},
                    {"max_iterations", o.mapping.max_iterations}}},

@@ -5,7 +5,7 @@ set(SURFDIFF_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "The sh
 find_program(SURFDIFF_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 
 add_library(surfdiff_test_support STATIC test_support.cpp)
-target_link_libraries(surfdiff_test_support PUBLIC surfdiff_graph GTest::gtest)
+target_link_libraries(surfdiff_test_support PUBLIC surfdiff_graph GTest::gtest nlohmann_json::nlohmann_json)
 target_compile_definitions(surfdiff_test_support PUBLIC
   SURFDIFF_SHARED_DATA="${SURFDIFF_SHARED_DATA}"
   SURFDIFF_BINARY="$<TARGET_FILE:surfdiff>"
