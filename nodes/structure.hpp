@@ -50,4 +50,13 @@ Structure read_pqr(const std::string& path, const StructureOptions& options = {}
 // Van der Waals radius of an element (Bondi where defined), Å; 1.8 Å for unknown elements.
 float vdw_radius(const std::string& element);
 
+// Element (upper case, "X" if unknown) from an atom name, for records without an element
+// column (CHARMM, PQR). atom_name is the raw 4-character PDB name field when available (its
+// alignment tells "CA" calcium from " CA" alpha carbon in hetero groups) or the trimmed name.
+// Names in standard residues and waters give their first letter (CHARMM "CA", "HT1": C, H).
+std::string infer_element(const std::string& atom_name, const std::string& residue);
+
+// Water residue names (HOH, WAT, DOD, TIP3, SOL, ...), case-insensitive.
+bool is_water_residue(const std::string& residue);
+
 }  // namespace surfdiff
