@@ -1,0 +1,239 @@
+#include "nodes/mapping.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "nodes/error.hpp"
+#include "opencl/mapping.hpp"
+
+namespace surfdiff {
+
+void MappingOptions::validate() const {
+  if (!(initial_step > 0.0f) || !std::isfinite(initial_step))
+    throw InputError("--map-step", "must be a finite value > 0 (× Δ), got " + std::to_string(initial_step));
+  if (!(freeze_step > 0.0f && freeze_step <= initial_step))
+    throw InputError("--map-freeze-step", "must be in (0, --map-step] (× Δ), got " +
+                                              std::to_string(freeze_step));
+  if (max_iterations < 0)
+    throw InputError("--map-iterations", "must be ≥ 0, got " + std::to_string(max_iterations));
+  if (check_every < 1)
+    throw InputError("--map-check-every", "must be ≥ 1, got " + std::to_string(check_every));
+  if (!std::isfinite(iso)) throw InputError("--iso", "must be finite");
+}
+
+namespace {
+
+enum Status { kMoving = 0, kFrozen = 1, kStalled = 2, kTrapped = 3, kOutside = 4 };
+
+// (vx, vy, vz, ρ_reach) per node: the layout kernels/mapping.cl walks on.
+std::vector<float> pack_walkway(const GvfField& field, const ScalarField& reach) {
+  const std::size_t nodes = reach.values.size();
+  std::vector<float> w(4 * nodes);
+  for (std::size_t n = 0; n < nodes; ++n) {
+    w[4 * n + 0] = field.v[4 * n + 0];
+    w[4 * n + 1] = field.v[4 * n + 1];
+    w[4 * n + 2] = field.v[4 * n + 2];
+    w[4 * n + 3] = reach.values[n];
+  }
+  return w;
+}
+
+struct Sample {
+  float x, y, z, w;  // v and ρ
+};
+
+// The serial reference of kernels/mapping.cl: same expressions in the same order, so both
+// paths take the same crossing decisions up to float rounding of sqrt and division.
+class Walker {
+public:
+  Walker(const std::vector<float>& walkway, const Lattice& l, const MappingOptions& o)
+      : f_(walkway), l_(l), inv_(1.0f / l.spacing), iso_(o.iso), step0_(o.initial_step * l.spacing),
+        freeze_(o.freeze_step * l.spacing), max_steps_(o.max_iterations) {}
+
+  // Walks one point; returns its status.
+  int walk(Vec3& p, float& g, int& steps, int& crossings) const {
+    float ux = (p.x - l_.origin.x) * inv_, uy = (p.y - l_.origin.y) * inv_,
+          uz = (p.z - l_.origin.z) * inv_;
+    const float rho0 = sample(ux, uy, uz).w;
+    const Vec3 grad = gradient(ux, uy, uz);
+    const float gn = std::sqrt(grad.x * grad.x + grad.y * grad.y + grad.z * grad.z);
+    g = 0.0f;
+    steps = 0;
+    crossings = 0;
+    if (std::fabs(rho0 - iso_) < freeze_ * gn) return kFrozen;
+    float step = step0_, sign = rho0 > iso_ ? -1.0f : 1.0f;
+    Vec3 last;  // unit direction of the last move when it did not cross
+    bool last_valid = false;
+    const float top_x = float(l_.nx - 1), top_y = float(l_.ny - 1), top_z = float(l_.nz - 1);
+    Sample q = sample(ux, uy, uz);
+    while (steps < max_steps_) {
+      const float len = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z);
+      if (!(len > 1e-20f)) return kStalled;
+      const float dx = (q.x / len) * sign, dy = (q.y / len) * sign, dz = (q.z / len) * sign;
+      if (last_valid && dx * last.x + dy * last.y + dz * last.z < 0.0f) return kTrapped;
+      p.x = p.x + dx * step;
+      p.y = p.y + dy * step;
+      p.z = p.z + dz * step;
+      g = g + ((crossings & 1) ? -step : step);
+      ++steps;
+      ux = (p.x - l_.origin.x) * inv_;
+      uy = (p.y - l_.origin.y) * inv_;
+      uz = (p.z - l_.origin.z) * inv_;
+      if (!(ux >= 0.0f && uy >= 0.0f && uz >= 0.0f && ux <= top_x && uy <= top_y && uz <= top_z))
+        return kOutside;
+      q = sample(ux, uy, uz);
+      if ((q.w > iso_) != (sign < 0.0f)) {
+        sign = -sign;
+        step = step * 0.5f;
+        ++crossings;
+        last_valid = false;
+        if (step < freeze_) return kFrozen;
+      } else {
+        last = Vec3(dx, dy, dz);
+        last_valid = true;
+      }
+    }
+    return kMoving;
+  }
+
+private:
+  static void locate(float u, int n, int& i, float& f) {
+    if (n < 2) {
+      i = 0;
+      f = 0.0f;
+      return;
+    }
+    u = std::fmin(std::fmax(u, 0.0f), float(n - 1));
+    i = std::min(static_cast<int>(u), n - 2);
+    f = u - float(i);
+  }
+  const float* at(int i, int j, int k) const { return &f_[4 * l_.index(i, j, k)]; }
+
+  Sample sample(float ux, float uy, float uz) const {
+    int i, j, k;
+    float fx, fy, fz;
+    locate(ux, l_.nx, i, fx);
+    locate(uy, l_.ny, j, fy);
+    locate(uz, l_.nz, k, fz);
+    const int i1 = std::min(i + 1, l_.nx - 1), j1 = std::min(j + 1, l_.ny - 1),
+              k1 = std::min(k + 1, l_.nz - 1);
+    const float *a = at(i, j, k), *b = at(i1, j, k), *c = at(i, j1, k), *d = at(i1, j1, k),
+                *e = at(i, j, k1), *f = at(i1, j, k1), *g = at(i, j1, k1), *h = at(i1, j1, k1);
+    float out[4];
+    for (int ch = 0; ch < 4; ++ch) {
+      const float c00 = a[ch] * (1.0f - fx) + b[ch] * fx;
+      const float c10 = c[ch] * (1.0f - fx) + d[ch] * fx;
+      const float c01 = e[ch] * (1.0f - fx) + f[ch] * fx;
+      const float c11 = g[ch] * (1.0f - fx) + h[ch] * fx;
+      const float c0 = c00 * (1.0f - fy) + c10 * fy;
+      const float c1 = c01 * (1.0f - fy) + c11 * fy;
+      out[ch] = c0 * (1.0f - fz) + c1 * fz;
+    }
+    return {out[0], out[1], out[2], out[3]};
+  }
+
+  float derivative(int i, int j, int k, int axis) const {
+    const int n = axis == 0 ? l_.nx : (axis == 1 ? l_.ny : l_.nz);
+    const int c = axis == 0 ? i : (axis == 1 ? j : k);
+    if (n < 2) return 0.0f;
+    const int lo = std::max(c - 1, 0), hi = std::min(c + 1, n - 1);
+    float vhi, vlo;
+    if (axis == 0) {
+      vhi = at(hi, j, k)[3];
+      vlo = at(lo, j, k)[3];
+    } else if (axis == 1) {
+      vhi = at(i, hi, k)[3];
+      vlo = at(i, lo, k)[3];
+    } else {
+      vhi = at(i, j, hi)[3];
+      vlo = at(i, j, lo)[3];
+    }
+    return (vhi - vlo) / (float(hi - lo) * l_.spacing);
+  }
+
+  Vec3 gradient(float ux, float uy, float uz) const {
+    int i, j, k;
+    float fx, fy, fz;
+    locate(ux, l_.nx, i, fx);
+    locate(uy, l_.ny, j, fy);
+    locate(uz, l_.nz, k, fz);
+    Vec3 g;
+    for (int c = 0; c < 8; ++c) {
+      const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
+      const int ii = std::min(i + di, l_.nx - 1), jj = std::min(j + dj, l_.ny - 1),
+                kk = std::min(k + dk, l_.nz - 1);
+      const float w = (di ? fx : 1.0f - fx) * (dj ? fy : 1.0f - fy) * (dk ? fz : 1.0f - fz);
+      g.x = g.x + derivative(ii, jj, kk, 0) * w;
+      g.y = g.y + derivative(ii, jj, kk, 1) * w;
+      g.z = g.z + derivative(ii, jj, kk, 2) * w;
+    }
+    return g;
+  }
+
+  const std::vector<float>& f_;
+  const Lattice& l_;
+  float inv_, iso_, step0_, freeze_;
+  int max_steps_;
+};
+
+}  // namespace
+
+VertexPaths deform_onto(const std::vector<Vec3>& start, const GvfField& field,
+                        const ScalarField& reach_density, const MappingOptions& options,
+                        const ocl::Context* ctx) {
+  options.validate();
+  const Lattice& l = reach_density.lattice;
+  if (!(field.lattice == l))
+    throw InputError("deform_onto", "the GVF field and the reach density must share one lattice");
+  if (field.v.size() != 4 * l.voxels() || reach_density.values.size() != l.voxels())
+    throw InputError("deform_onto", "field or density size does not match its lattice");
+  if (!(l.spacing > 0.0f)) throw InputError("deform_onto", "lattice spacing must be > 0");
+  for (std::size_t v = 0; v < start.size(); ++v)
+    if (!std::isfinite(start[v].x) || !std::isfinite(start[v].y) || !std::isfinite(start[v].z))
+      throw InputError("deform_onto", "start point " + std::to_string(v) + " is not finite");
+
+  const std::size_t n = start.size();
+  VertexPaths out;
+  out.position = start;
+  out.g.assign(n, 0.0f);
+  out.converged.assign(n, 0);
+  out.steps.assign(n, 0);
+  out.crossings.assign(n, 0);
+  std::vector<int> status(n, kMoving);
+
+  const std::vector<float> walkway = pack_walkway(field, reach_density);
+  if (!ctx) {
+    const Walker walker(walkway, l, options);
+    for (std::size_t v = 0; v < n; ++v)
+      status[v] = walker.walk(out.position[v], out.g[v], out.steps[v], out.crossings[v]);
+  } else {
+    const ocl::MapGrid grid{l.origin.x, l.origin.y, l.origin.z, l.spacing, l.nx, l.ny, l.nz};
+    const ocl::MapSchedule schedule{options.initial_step * l.spacing, options.freeze_step * l.spacing,
+                                    options.max_iterations, options.check_every, options.iso};
+    std::vector<float> xyz(3 * n);
+    for (std::size_t v = 0; v < n; ++v)
+      for (int a = 0; a < 3; ++a) xyz[3 * v + a] = start[v][a];
+    const ocl::MapRun run = ocl::deform(*ctx, grid, walkway, xyz, schedule);
+    for (std::size_t v = 0; v < n; ++v) {
+      out.position[v] = Vec3(run.pos_g[4 * v], run.pos_g[4 * v + 1], run.pos_g[4 * v + 2]);
+      out.g[v] = run.pos_g[4 * v + 3];
+      status[v] = run.status[v];
+      out.steps[v] = run.steps[v];
+      out.crossings[v] = run.crossings[v];
+    }
+  }
+  out.end.resize(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    out.end[v] = static_cast<PathEnd>(status[v]);
+    out.converged[v] = status[v] == kFrozen ? 1 : 0;
+    out.stalled += status[v] == kStalled;
+    out.trapped += status[v] == kTrapped;
+    out.left_lattice += status[v] == kOutside;
+    out.unconverged += !out.converged[v];
+    out.iterations = std::max(out.iterations, out.steps[v]);
+  }
+  return out;
+}
+
+}  // namespace surfdiff

@@ -1,0 +1,58 @@
+// Two-way Gradient Vector Flow (SPEC §6, Eq. 4-6): the field that carries source S onto target T.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "nodes/lattice.hpp"  // for Lattice, ScalarField
+#include "nodes/vec3.hpp"     // for Vec3
+
+namespace surfdiff {
+
+namespace ocl {
+class Context;
+}
+
+struct GvfOptions {
+  int iterations = 50;        // Eq. 5 steps (paper: 50, no convergence test in the original); ≥ 0
+  float dt = 1.0f / 6.0f;     // time step, lattice units; stable for (0, 1/6]
+  float tolerance = 0.0f;     // stop early once the max per-iteration change |v_new − v|
+                              // (v is unitless, |v| ≤ 1) falls below it; 0: never
+  int check_every = 10;       // with tolerance > 0: residual read back every k iterations; ≥ 1
+  // Throws InputError naming the option (--gvf-iterations, --gvf-dt, --gvf-tolerance,
+  // --gvf-check-every) for a value out of range.
+  void validate() const;
+};
+
+struct GvfField {
+  Lattice lattice;
+  // 4 floats per node (x fastest): (vx, vy, vz, b). v is unitless (|v| ≤ 1) and points toward
+  // atom centres, like the density gradient (it is not inverted inside T; the mapping applies
+  // a per-vertex sign). b = |F~|², stored as exactly 1 at border nodes and 0 elsewhere.
+  std::vector<float> v;
+  int iterations = 0;   // iterations actually run
+  float residual = 0;   // max |v_new − v| over nodes in the last iteration (0 if none ran)
+  // Nodes in the border region of S, of T (each counting the shared ones) and of both.
+  std::size_t border_source = 0, border_target = 0, border_both = 0;
+
+  // Trilinear (vx, vy, vz) at a world position (Å); clamped to the lattice's box.
+  Vec3 sample(const Vec3& p) const;
+  // The stored vector at node (i, j, k).
+  Vec3 at(int i, int j, int k) const;
+  float b(int i, int j, int k) const { return v[4 * lattice.index(i, j, k) + 3]; }
+};
+
+// Border region (a node is in S's border when any of its ≤ 8 adjacent cells is active for S),
+// fixed force F~ there (normalised ∇V_S where only S's border is, normalised ∇V_T where only
+// T's is, the normalised mean of both unit gradients where both are; 0 at a zero gradient and
+// where the two unit gradients cancel, |n_S + n_T| ≤ 1e-6),
+// then Jacobi iterations of v ← b·F~ + (1−b)(v + dt·Δv), 6-neighbour Laplacian in lattice
+// units, Neumann (clamped) boundary. Node gradients are ScalarField::packed_with_gradient()'s.
+// Both densities and masks must be on one lattice (the pair lattice); active_* hold one entry
+// per node (Surface::active layout). ctx == nullptr runs the serial C++ reference.
+GvfField two_way_gvf(const ScalarField& density_source, const std::vector<std::uint8_t>& active_source,
+                     const ScalarField& density_target, const std::vector<std::uint8_t>& active_target,
+                     const GvfOptions& options, const ocl::Context* ctx);
+
+}  // namespace surfdiff

@@ -1,0 +1,50 @@
+// OpenCL launcher of the two-way GVF (kernels/gvf.cl): border forces F~, then Eq. 5 steps.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "opencl/context.hpp"  // for Context, Buffer
+
+namespace surfdiff::ocl {
+
+// The pair lattice as the kernels see it (no nodes/ types at this layer).
+struct GvfGrid {
+  int nx = 0, ny = 0, nz = 0;
+  float spacing = 1.0f;  // Δ, Å (only the border gradients use it)
+  std::size_t nodes() const { return std::size_t(nx) * ny * nz; }
+};
+
+// Inputs: nodes() values each, x fastest. Masks: 1 where the cell whose lowest corner is the
+// node is active.
+struct GvfInput {
+  const float* density_source = nullptr;
+  const std::uint8_t* active_source = nullptr;
+  const float* density_target = nullptr;
+  const std::uint8_t* active_target = nullptr;
+};
+
+struct GvfSchedule {
+  int iterations = 50;
+  float dt = 1.0f / 6.0f;  // lattice units
+  float tolerance = 0.0f;  // stop when the residual falls below it (0: never)
+  int check_every = 10;    // residual read back every k iterations (and after the last)
+};
+
+struct GvfRun {
+  int iterations = 0;    // iterations run
+  float residual = 0;    // max |v_new - v| in the last iteration
+  std::uint32_t border_source = 0, border_target = 0, border_both = 0;
+};
+
+// Runs the whole GVF on the device and leaves v (one float4 per node: vx, vy, vz, b) in
+// `field`, a device buffer of nodes()·16 bytes, for kernels that sample it next.
+GvfRun gvf_on_device(const Context& ctx, const GvfGrid& grid, const GvfInput& in,
+                     const GvfSchedule& schedule, Buffer& field);
+
+// gvf_on_device, then the field read back into v (4 floats per node).
+GvfRun gvf(const Context& ctx, const GvfGrid& grid, const GvfInput& in,
+           const GvfSchedule& schedule, std::vector<float>& v);
+
+}  // namespace surfdiff::ocl

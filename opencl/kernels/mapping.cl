@@ -1,0 +1,199 @@
+// Mapping deformation (SPEC §7): every vertex walks along sign·normalize(v) of the two-way GVF
+// until it has crossed the isosurface of the `reach` density often enough that its step fell
+// below the freeze bound. One work-item per vertex. OpenCL C 1.2, no extensions.
+//
+// Lattice buffer `walkway`: one float4 per node, (vx, vy, vz, ρ): the GVF vector and the reach
+// density, so that one trilinear sample per step gives both the direction of the next move
+// and the side of the isosurface the last move ended on. Origin (ox, oy, oz), node spacing
+// `spacing` (= 1/inv_spacing), index i + nx·(j + ny·k).
+// Per-vertex state (buffers, index = vertex):
+//   pos   float4  (x, y, z, g): position in Å, g = net path length in Å
+//   walk  float2  (step, sign): current step length in Å, sign −1 inside reach (ρ > iso), +1 outside
+//   last  float4  (unit direction of the last move, valid): valid = 1 when that move did not
+//                 cross the isosurface
+//   state int4    (crossings, status, steps, 0), status:
+//                 0 moving; 1 frozen after a crossing with a step below the freeze bound
+//                 (converged); 2 stalled on a zero-length field vector; 3 trapped: the move
+//                 turned by more than 90° without a crossing, i.e. the point reached a sink of
+//                 sign·v away from the isosurface (a cavity or GVF saddle); 4 left the lattice.
+//                 2-4 are frozen and not converged.
+// nodes/mapping.cpp holds the serial reference with the same expressions in the same order.
+#pragma OPENCL FP_CONTRACT OFF
+
+#define STATUS_MOVING 0
+#define STATUS_FROZEN 1
+#define STATUS_STALLED 2
+#define STATUS_TRAPPED 3
+#define STATUS_OUTSIDE 4
+
+// Clamped cell index and fraction of a lattice coordinate; NaN maps to 0 (fmax returns the
+// other argument), so no index ever leaves the lattice.
+inline void locate(float u, int n, int* i, float* f) {
+  if (n < 2) {
+    *i = 0;
+    *f = 0.0f;
+    return;
+  }
+  u = fmin(fmax(u, 0.0f), (float)(n - 1));
+  const int c = min((int)u, n - 2);
+  *i = c;
+  *f = u - (float)c;
+}
+
+inline size_t node(int i, int j, int k, int nx, int ny) {
+  return (size_t)i + (size_t)nx * ((size_t)j + (size_t)ny * (size_t)k);
+}
+
+// Trilinear interpolation of all four channels at lattice coordinates (ux, uy, uz).
+inline float4 sample(__global const float4* f, float ux, float uy, float uz, int nx, int ny,
+                     int nz) {
+  int i, j, k;
+  float fx, fy, fz;
+  locate(ux, nx, &i, &fx);
+  locate(uy, ny, &j, &fy);
+  locate(uz, nz, &k, &fz);
+  const int i1 = min(i + 1, nx - 1), j1 = min(j + 1, ny - 1), k1 = min(k + 1, nz - 1);
+  const float4 c00 = f[node(i, j, k, nx, ny)] * (1.0f - fx) + f[node(i1, j, k, nx, ny)] * fx;
+  const float4 c10 = f[node(i, j1, k, nx, ny)] * (1.0f - fx) + f[node(i1, j1, k, nx, ny)] * fx;
+  const float4 c01 = f[node(i, j, k1, nx, ny)] * (1.0f - fx) + f[node(i1, j, k1, nx, ny)] * fx;
+  const float4 c11 = f[node(i, j1, k1, nx, ny)] * (1.0f - fx) + f[node(i1, j1, k1, nx, ny)] * fx;
+  const float4 c0 = c00 * (1.0f - fy) + c10 * fy;
+  const float4 c1 = c01 * (1.0f - fy) + c11 * fy;
+  return c0 * (1.0f - fz) + c1 * fz;
+}
+
+// dρ/d(axis) at a node, per Å (ScalarField::packed_with_gradient()'s definition), ρ = .w.
+inline float node_derivative(__global const float4* f, int i, int j, int k, int axis, int nx,
+                             int ny, int nz, float spacing) {
+  const int n = axis == 0 ? nx : (axis == 1 ? ny : nz);
+  const int c = axis == 0 ? i : (axis == 1 ? j : k);
+  if (n < 2) return 0.0f;
+  const int lo = max(c - 1, 0), hi = min(c + 1, n - 1);
+  float vhi, vlo;
+  if (axis == 0) {
+    vhi = f[node(hi, j, k, nx, ny)].w;
+    vlo = f[node(lo, j, k, nx, ny)].w;
+  } else if (axis == 1) {
+    vhi = f[node(i, hi, k, nx, ny)].w;
+    vlo = f[node(i, lo, k, nx, ny)].w;
+  } else {
+    vhi = f[node(i, j, hi, nx, ny)].w;
+    vlo = f[node(i, j, lo, nx, ny)].w;
+  }
+  return (vhi - vlo) / ((float)(hi - lo) * spacing);
+}
+
+// Trilinearly interpolated node gradient of ρ (ScalarField::gradient()), per Å.
+inline float3 sample_gradient(__global const float4* f, float ux, float uy, float uz, int nx,
+                              int ny, int nz, float spacing) {
+  int i, j, k;
+  float fx, fy, fz;
+  locate(ux, nx, &i, &fx);
+  locate(uy, ny, &j, &fy);
+  locate(uz, nz, &k, &fz);
+  float3 g = (float3)(0.0f, 0.0f, 0.0f);
+  for (int c = 0; c < 8; ++c) {
+    const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
+    const int ii = min(i + di, nx - 1), jj = min(j + dj, ny - 1), kk = min(k + dk, nz - 1);
+    const float w = (di ? fx : 1.0f - fx) * (dj ? fy : 1.0f - fy) * (dk ? fz : 1.0f - fz);
+    g.x = g.x + node_derivative(f, ii, jj, kk, 0, nx, ny, nz, spacing) * w;
+    g.y = g.y + node_derivative(f, ii, jj, kk, 1, nx, ny, nz, spacing) * w;
+    g.z = g.z + node_derivative(f, ii, jj, kk, 2, nx, ny, nz, spacing) * w;
+  }
+  return g;
+}
+
+// walkway = (field.xyz, reach) per node, for a GVF left on the device.
+__kernel void map_pack(__global const float4* field, __global const float* reach,
+                       __global float4* walkway, uint nodes) {
+  const size_t gid = get_global_id(0);
+  if (gid >= nodes) return;
+  const float4 v = field[gid];
+  walkway[gid] = (float4)(v.x, v.y, v.z, reach[gid]);
+}
+
+// Start state: sign from the side of reach's isosurface; a vertex whose first-order distance
+// |ρ − iso| / |∇ρ| is below freeze_bound is frozen at once (counted in *frozen).
+__kernel void map_init(__global float4* pos, __global float2* walk, __global float4* last,
+                       __global int4* state, __global const float4* walkway, float ox, float oy,
+                       float oz, float inv_spacing, float spacing, int nx, int ny, int nz,
+                       float iso, float initial_step, float freeze_bound, __global uint* frozen,
+                       uint n) {
+  const size_t gid = get_global_id(0);
+  if (gid >= n) return;
+  float4 p = pos[gid];
+  const float ux = (p.x - ox) * inv_spacing, uy = (p.y - oy) * inv_spacing,
+              uz = (p.z - oz) * inv_spacing;
+  const float rho = sample(walkway, ux, uy, uz, nx, ny, nz).w;
+  const float3 g = sample_gradient(walkway, ux, uy, uz, nx, ny, nz, spacing);
+  const float gn = sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
+  int status = STATUS_MOVING;
+  if (fabs(rho - iso) < freeze_bound * gn) {
+    status = STATUS_FROZEN;
+    atomic_inc(frozen);
+  }
+  p.w = 0.0f;
+  pos[gid] = p;
+  walk[gid] = (float2)(initial_step, rho > iso ? -1.0f : 1.0f);
+  last[gid] = (float4)(0.0f, 0.0f, 0.0f, 0.0f);
+  state[gid] = (int4)(0, status, 0, 0);
+}
+
+// Up to `count` steps for every moving vertex; a vertex that freezes, stalls, is trapped or
+// leaves the lattice increments *frozen once (the host stops launching when all n have).
+__kernel void map_steps(__global float4* pos, __global float2* walk, __global float4* last,
+                        __global int4* state, __global const float4* walkway, float ox,
+                        float oy, float oz, float inv_spacing, int nx, int ny, int nz, float iso,
+                        float freeze_bound, int count, __global uint* frozen, uint n) {
+  const size_t gid = get_global_id(0);
+  if (gid >= n) return;
+  int4 s = state[gid];
+  if (s.y != STATUS_MOVING) return;
+  float4 p = pos[gid];
+  float2 w = walk[gid];
+  float4 m = last[gid];
+  float4 q = sample(walkway, (p.x - ox) * inv_spacing, (p.y - oy) * inv_spacing,
+                    (p.z - oz) * inv_spacing, nx, ny, nz);
+  for (int t = 0; t < count; ++t) {
+    const float len = sqrt(q.x * q.x + q.y * q.y + q.z * q.z);
+    if (!(len > 1e-20f)) {  // zero-length field: no move, no NaN
+      s.y = STATUS_STALLED;
+      break;
+    }
+    const float dx = (q.x / len) * w.y, dy = (q.y / len) * w.y, dz = (q.z / len) * w.y;
+    if (m.w != 0.0f && dx * m.x + dy * m.y + dz * m.z < 0.0f) {
+      s.y = STATUS_TRAPPED;
+      break;
+    }
+    p.x = p.x + dx * w.x;
+    p.y = p.y + dy * w.x;
+    p.z = p.z + dz * w.x;
+    p.w = p.w + ((s.x & 1) ? -w.x : w.x);
+    s.z += 1;
+    const float ux = (p.x - ox) * inv_spacing, uy = (p.y - oy) * inv_spacing,
+                uz = (p.z - oz) * inv_spacing;
+    if (!(ux >= 0.0f && uy >= 0.0f && uz >= 0.0f && ux <= (float)(nx - 1) &&
+          uy <= (float)(ny - 1) && uz <= (float)(nz - 1))) {
+      s.y = STATUS_OUTSIDE;
+      break;
+    }
+    q = sample(walkway, ux, uy, uz, nx, ny, nz);
+    if ((q.w > iso) != (w.y < 0.0f)) {  // crossed reach's isosurface
+      w.y = -w.y;
+      w.x = w.x * 0.5f;
+      s.x += 1;
+      m.w = 0.0f;
+      if (w.x < freeze_bound) {
+        s.y = STATUS_FROZEN;
+        break;
+      }
+    } else {
+      m = (float4)(dx, dy, dz, 1.0f);
+    }
+  }
+  if (s.y != STATUS_MOVING) atomic_inc(frozen);
+  pos[gid] = p;
+  walk[gid] = w;
+  last[gid] = m;
+  state[gid] = s;
+}
