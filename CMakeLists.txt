@@ -13,6 +13,11 @@ option(SURFDIFF_BUILD_TESTS "Build the test suite" ON)
 option(SURFDIFF_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 
 include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+# Libraries are shared so that an embedding program links only surfdiff's public dependencies;
+# the binaries find them in the build tree and, once installed, in the install prefix.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_BUILD_RPATH_USE_ORIGIN ON)
 add_compile_options(-Wall -Wextra -Wno-maybe-uninitialized)
 if(SURFDIFF_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
@@ -45,7 +50,17 @@ include(EmbedKernels)
 add_subdirectory(opencl)
 add_subdirectory(nodes)
 add_subdirectory(graph)
+add_subdirectory(render)
 add_subdirectory(apps)
+
+# The installed CMake package: find_package(surfdiff) gives surfdiff::opencl, ::nodes, ::graph.
+install(EXPORT surfdiffTargets NAMESPACE surfdiff:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/surfdiff)
+configure_package_config_file(cmake/surfdiffConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/surfdiffConfig.cmake"
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/surfdiff)
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/surfdiffConfigVersion.cmake"
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/surfdiffConfig.cmake" "${CMAKE_CURRENT_BINARY_DIR}/surfdiffConfigVersion.cmake"
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/surfdiff)
 
 if(SURFDIFF_BUILD_TESTS)
   enable_testing()

@@ -15,10 +15,9 @@ namespace surfdiff::app {
 
 namespace {
 struct Args {
-  std::string source, target, output, potential = "auto", align_atoms = "backbone";
+  std::string source, target, output;
   int source_model = 1, target_model = 1;
-  SurfaceOptions surface;
-  PairOptions pair;
+  PairCommandOptions options;
 };
 
 Structure pick_model(const std::string& path, int model, const StructureOptions& so, const char* option) {
@@ -29,20 +28,11 @@ Structure pick_model(const std::string& path, int model, const StructureOptions&
 }
 
 int run_pair(Args& a) {
-  PairOptions& o = a.pair;
-  o.structure = a.surface.structure;
-  o.density = a.surface.density;
-  o.regularisation = a.surface.regularisation;
-  o.alignment.atoms = parse_alignment_atoms(a.align_atoms);
-  const PotentialOptions parsed = parse_potential(a.potential);
-  o.potential.kind = parsed.kind;
-  o.potential.dx_source = parsed.dx_source;
-  o.potential.dx_target = parsed.dx_target;
-  o.validate();
+  const PairOptions o = a.options.resolve();
 
   const Structure s = pick_model(a.source, a.source_model, o.structure, "--source-model");
   const Structure t = pick_model(a.target, a.target_model, o.structure, "--target-model");
-  auto ctx = opencl_context(a.surface.device);
+  auto ctx = opencl_context(a.options.surface.device);
   const MemberProducts ms = prepare_member(s, o, o.potential.dx_source, ctx.get());
   const MemberProducts mt = prepare_member(t, o, o.potential.dx_target, ctx.get());
   const PairResult r = compare_pair(ms, mt, o, ctx.get());
@@ -76,22 +66,9 @@ Runner add_pair_command(CLI::App& app) {
   cmd->add_option("source", args->source, "Source structure S (PDB, mmCIF or PQR)")->required();
   cmd->add_option("target", args->target, "Target structure T")->required();
   cmd->add_option("-o,--output", args->output, "Output directory (result.json, mapped.ply)")->required();
-  cmd->add_option("--potential", args->potential, "auto | none | coulomb | apbs | dx:S.dx,T.dx")->capture_default_str();
   cmd->add_option("--source-model", args->source_model, "Model of a multi-model source file")->capture_default_str();
   cmd->add_option("--target-model", args->target_model, "Model of a multi-model target file")->capture_default_str();
-  cmd->add_option("--align-atoms", args->align_atoms, "backbone | ca | heavy")->capture_default_str();
-  PairOptions& p = args->pair;
-  cmd->add_flag("!--no-align", p.align, "Skip the rigid alignment (frames already superposed)");
-  cmd->add_option("--gvf-iterations", p.gvf.iterations, "GVF iterations (Eq. 5)")->capture_default_str();
-  cmd->add_option("--gvf-dt", p.gvf.dt, "GVF time step, lattice units (≤ 1/6)")->capture_default_str();
-  cmd->add_option("--gvf-tolerance", p.gvf.tolerance, "Stop the GVF when the max change falls below this")->capture_default_str();
-  cmd->add_option("--map-step", p.mapping.initial_step, "Initial mapping step, × spacing")->capture_default_str();
-  cmd->add_option("--map-freeze-step", p.mapping.freeze_step, "A vertex freezes below this step, × spacing")->capture_default_str();
-  cmd->add_option("--map-iterations", p.mapping.max_iterations, "Mapping steps at most")->capture_default_str();
-  cmd->add_option("--refine-levels", p.refinement.max_level, "Refinement rounds (0 = off)")->capture_default_str();
-  cmd->add_option("--refine-edge", p.refinement.max_edge, "Split edges longer than this, × spacing")->capture_default_str();
-  cmd->add_option("--apbs-cache", p.potential.apbs.cache_dir, "Cache directory for APBS maps");
-  add_surface_options(*cmd, args->surface);
+  add_pair_options(*cmd, args->options);
   return [args]() { return run_pair(*args); };
 }
 

@@ -23,6 +23,7 @@ void register_commands(CLI::App& app) {
   add(app, add_devices_command);
   add(app, add_surface_command);
   add(app, add_pair_command);
+  add(app, add_ensemble_command);
 }
 
 int run_selected(CLI::App& app) {

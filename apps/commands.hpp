@@ -20,5 +20,6 @@ using Runner = std::function<int()>;
 Runner add_devices_command(CLI::App& app);
 Runner add_surface_command(CLI::App& app);
 Runner add_pair_command(CLI::App& app);
+Runner add_ensemble_command(CLI::App& app);
 
 }  // namespace surfdiff::app

@@ -24,6 +24,37 @@ void add_surface_options(CLI::App& cmd, SurfaceOptions& o) {
   cmd.add_option("--device", o.device, "OpenCL device: auto, cpu, gpu or a number from 'surfdiff devices'")->capture_default_str();
 }
 
+void add_pair_options(CLI::App& cmd, PairCommandOptions& a) {
+  cmd.add_option("--potential", a.potential, "auto | none | coulomb | apbs | dx:S.dx,T.dx")->capture_default_str();
+  cmd.add_option("--align-atoms", a.align_atoms, "backbone | ca | heavy")->capture_default_str();
+  PairOptions& p = a.pair;
+  cmd.add_flag("!--no-align", p.align, "Skip the rigid alignment (frames already superposed)");
+  cmd.add_option("--gvf-iterations", p.gvf.iterations, "GVF iterations (Eq. 5)")->capture_default_str();
+  cmd.add_option("--gvf-dt", p.gvf.dt, "GVF time step, lattice units (≤ 1/6)")->capture_default_str();
+  cmd.add_option("--gvf-tolerance", p.gvf.tolerance, "Stop the GVF when the max change falls below this")->capture_default_str();
+  cmd.add_option("--map-step", p.mapping.initial_step, "Initial mapping step, × spacing")->capture_default_str();
+  cmd.add_option("--map-freeze-step", p.mapping.freeze_step, "A vertex freezes below this step, × spacing")->capture_default_str();
+  cmd.add_option("--map-iterations", p.mapping.max_iterations, "Mapping steps at most")->capture_default_str();
+  cmd.add_option("--refine-levels", p.refinement.max_level, "Refinement rounds (0 = off)")->capture_default_str();
+  cmd.add_option("--refine-edge", p.refinement.max_edge, "Split edges longer than this, × spacing")->capture_default_str();
+  cmd.add_option("--apbs-cache", p.potential.apbs.cache_dir, "Cache directory for APBS maps");
+  add_surface_options(cmd, a.surface);
+}
+
+PairOptions PairCommandOptions::resolve() const {
+  PairOptions o = pair;
+  o.structure = surface.structure;
+  o.density = surface.density;
+  o.regularisation = surface.regularisation;
+  o.alignment.atoms = parse_alignment_atoms(align_atoms);
+  const PotentialOptions parsed = parse_potential(potential);
+  o.potential.kind = parsed.kind;
+  o.potential.dx_source = parsed.dx_source;
+  o.potential.dx_target = parsed.dx_target;
+  o.validate();
+  return o;
+}
+
 std::shared_ptr<ocl::Context> opencl_context(const std::string& device) {
   static std::mutex m;
   static std::shared_ptr<ocl::Context> ctx;

@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "graph/pair_chain.hpp"
 #include "nodes/gaussian_density.hpp"
 #include "nodes/regularisation.hpp"
 #include "nodes/structure.hpp"
@@ -27,6 +28,16 @@ struct SurfaceOptions {
 // Adds --spacing --iso --radius-scale --cutoff --padding --max-voxels --regularize --hydrogens
 // --keep-waters --no-hetero --chains --device to cmd, bound to o.
 void add_surface_options(CLI::App& cmd, SurfaceOptions& o);
+
+// Everything a pair comparison takes from the command line (pair and ensemble).
+struct PairCommandOptions {
+  SurfaceOptions surface;
+  PairOptions pair;
+  std::string potential = "auto", align_atoms = "backbone";
+  // The PairOptions these flags describe, validated (InputError naming the option).
+  PairOptions resolve() const;
+};
+void add_pair_options(CLI::App& cmd, PairCommandOptions& o);
 
 // The OpenCL context for --device, created once per process.
 std::shared_ptr<ocl::Context> opencl_context(const std::string& device);

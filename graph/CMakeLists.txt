@@ -1,7 +1,11 @@
 # surfdiff_graph: chains of nodes (the pair comparison) and their scheduling on the TBB flow graph.
 file(GLOB SURFDIFF_GRAPH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
-add_library(surfdiff_graph STATIC ${SURFDIFF_GRAPH_SOURCES})
+add_library(surfdiff_graph SHARED ${SURFDIFF_GRAPH_SOURCES})
 add_library(surfdiff::graph ALIAS surfdiff_graph)
 target_include_directories(surfdiff_graph PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/surfdiff>)
-target_link_libraries(surfdiff_graph PUBLIC surfdiff_nodes TBB::tbb PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(surfdiff_graph PUBLIC surfdiff_nodes TBB::tbb nlohmann_json::nlohmann_json)
+set_target_properties(surfdiff_graph PROPERTIES EXPORT_NAME graph OUTPUT_NAME surfdiff_graph)
+file(GLOB SURFDIFF_GRAPH_HEADERS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.hpp")
+install(TARGETS surfdiff_graph EXPORT surfdiffTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES ${SURFDIFF_GRAPH_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/surfdiff/graph)

@@ -1,11 +1,15 @@
 # surfdiff_nodes: the steps of SPEC.md as plain functions with options.
 file(GLOB SURFDIFF_NODE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
-add_library(surfdiff_nodes STATIC ${SURFDIFF_NODE_SOURCES})
+add_library(surfdiff_nodes SHARED ${SURFDIFF_NODE_SOURCES})
 add_library(surfdiff::nodes ALIAS surfdiff_nodes)
 target_include_directories(surfdiff_nodes PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/surfdiff>)
 target_link_libraries(surfdiff_nodes
-  PUBLIC surfdiff_opencl Eigen3::Eigen
-  PRIVATE surfdiff_gemmi OpenVDB::openvdb Boost::iostreams TBB::tbb ZLIB::ZLIB Threads::Threads)
+  PUBLIC surfdiff_opencl
+  PRIVATE Eigen3::Eigen surfdiff_gemmi OpenVDB::openvdb Boost::iostreams TBB::tbb ZLIB::ZLIB Threads::Threads)
 # gemmi's writer warns about stb_sprintf in every TU that includes it.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/structure.cpp PROPERTIES COMPILE_OPTIONS "-Wno-cpp")
+set_target_properties(surfdiff_nodes PROPERTIES EXPORT_NAME nodes OUTPUT_NAME surfdiff_nodes)
+file(GLOB SURFDIFF_NODES_HEADERS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.hpp")
+install(TARGETS surfdiff_nodes EXPORT surfdiffTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES ${SURFDIFF_NODES_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/surfdiff/nodes)

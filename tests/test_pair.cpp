@@ -76,12 +76,18 @@ TEST(Pair, IdenticalInputGivesZeroDifferencesAndNothingUnmapped) {
   EXPECT_LT(r.global.G, 0.05 * o.density.spacing);
   EXPECT_EQ(r.global.unmapped_triangles, 0u);
   EXPECT_EQ(r.global.unmapped_area, 0.0);
-  // Without the alignment nothing moves at all: exactly zero.
+  // Without the alignment the original vertices do not move at all; the midpoints added by
+  // the refinement are transported onto T and backtracked, each ending within the mapping's
+  // freeze bound, which leaves differences at the 1e-6 level.
   o.align = false;
   const PairResult exact = compare(s, s, o);
-  EXPECT_EQ(exact.global.D_phi, 0.0);
+  for (std::size_t v = 0; v < exact.source_vertices; ++v) {
+    ASSERT_EQ(exact.local.g[v], 0.0f);
+    ASSERT_EQ(exact.local.d_phi[v], 0.0f);
+  }
+  EXPECT_LT(exact.global.D_phi, 1e-4);
   EXPECT_EQ(exact.global.D_sign, 0.0);
-  EXPECT_EQ(exact.global.G, 0.0);
+  EXPECT_LT(exact.global.G, 1e-5);
   EXPECT_EQ(exact.global.unmapped_triangles, 0u);
 }
 

@@ -1,0 +1,107 @@
+// surfdiff ensemble INPUTS... -o DIR: all-pairs matrices over an ensemble, on the flow graph.
+#include <cstdio>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/commands.hpp"
+#include "apps/options.hpp"
+#include "graph/ensemble.hpp"
+#include "graph/ensemble_inputs.hpp"
+#include "nodes/atomic_file.hpp"
+#include "nodes/error.hpp"
+#include "opencl/context.hpp"
+
+namespace surfdiff::app {
+
+namespace {
+struct Args {
+  std::vector<std::string> inputs;
+  std::string output, pairs = "all", topology, frames = "::", dot;
+  int threads = 0;
+  std::size_t max_in_flight = 0, member_cache = 0;
+  double memory_mb = 2048;
+  bool resume = false, save_pairs = false, quiet = false;
+  PairCommandOptions options;
+};
+
+void parse_pairs(const std::string& text, const std::vector<Structure>& members, EnsembleOptions& o) {
+  if (text == "all") { o.pairs = PairSelection::All; return; }
+  if (text == "upper") { o.pairs = PairSelection::Upper; return; }
+  if (text.rfind("against=", 0) == 0) {
+    const std::string who = text.substr(8);
+    o.pairs = PairSelection::Against;
+    for (std::size_t i = 0; i < members.size(); ++i)
+      if (members[i].label == who || members[i].path == who) { o.against = i; return; }
+    char* end = nullptr;
+    const long n = std::strtol(who.c_str(), &end, 10);
+    if (!who.empty() && *end == '\0' && n >= 0 && std::size_t(n) < members.size()) { o.against = std::size_t(n); return; }
+    throw InputError("--pairs", "against=" + who + ": no member has that label, path or index");
+  }
+  throw InputError("--pairs", "expected all, upper or against=MEMBER (got '" + text + "')");
+}
+
+int run_ensemble(Args& a) {
+  EnsembleOptions o;
+  o.pair = a.options.resolve();
+  EnsembleInputOptions in;
+  in.structure = o.pair.structure;
+  in.topology = a.topology;
+  in.frames = a.frames;
+  std::vector<Structure> members = collect_members(a.inputs, in);
+  if (members.size() < 2 && a.pairs != "all") throw InputError("ensemble", "needs at least two members");
+  parse_pairs(a.pairs, members, o);
+  o.threads = a.threads;
+  o.max_in_flight = a.max_in_flight;
+  o.member_cache = a.member_cache;
+  o.memory_budget_mb = a.memory_mb;
+  o.resume = a.resume;
+  o.save_pairs = a.save_pairs;
+  o.progress = !a.quiet;
+  if (a.threads < 0) throw InputError("--threads", "must be ≥ 0");
+  if (!(a.memory_mb > 0)) throw InputError("--memory-budget", "must be > 0 MB");
+
+  auto ctx = opencl_context(a.options.surface.device);
+  EnsembleGraph graph(std::move(members), o, a.output, ctx);
+  if (!a.dot.empty()) write_file_atomically(a.dot, graph.dot());
+  Interrupter interrupter;
+  Interrupter::install_signal_handlers(&interrupter);
+  const EnsembleSummary s = graph.run(&interrupter);
+  Interrupter::install_signal_handlers(nullptr);
+
+  std::printf("%zu members, %zu pairs planned: %zu computed now, %zu from the journal, %zu failed\n",
+              graph.members().size(), s.planned, s.computed, s.resumed, s.failed);
+  std::printf("wall %.1f s, %.2f pairs/s, %d threads, at most %zu of %zu pairs in flight, peak RSS %.0f MB\n",
+              s.wall_s, s.pairs_per_s, s.threads, s.peak_in_flight, s.max_in_flight, s.peak_rss_mb);
+  std::printf("wrote %s/{D_phi,D_sign,G,...}.csv, *_sym.csv, summary.json, journal.jsonl\n", a.output.c_str());
+  if (s.interrupted) {
+    std::fprintf(stderr, "surfdiff: interrupted by signal %d after %zu pairs; resume with --resume\n",
+                 Interrupter::last_signal(), s.computed);
+    return 128 + Interrupter::last_signal();
+  }
+  return 0;
+}
+}  // namespace
+
+Runner add_ensemble_command(CLI::App& app) {
+  auto args = std::make_shared<Args>();
+  auto* cmd = app.add_subcommand("ensemble", "All-pairs comparison of an ensemble (matrices per descriptor)");
+  cmd->add_option("inputs", args->inputs,
+                  "Structure files, directories, lists (.txt), multi-model files, trajectories (.dcd/.xtc)")->required();
+  cmd->add_option("-o,--output", args->output, "Output directory")->required();
+  cmd->add_option("--pairs", args->pairs, "all | upper | against=MEMBER")->capture_default_str();
+  cmd->add_option("--threads", args->threads, "Pair chains at once (0 = all cores)")->capture_default_str();
+  cmd->add_option("--max-in-flight", args->max_in_flight, "Pairs in flight at most (0 = from --memory-budget)");
+  cmd->add_option("--member-cache", args->member_cache, "Members kept in memory (0 = from --memory-budget)");
+  cmd->add_option("--memory-budget", args->memory_mb, "Memory for products and pairs in flight, MB")->capture_default_str();
+  cmd->add_flag("--resume", args->resume, "Continue from DIR/journal.jsonl");
+  cmd->add_flag("--save-pairs", args->save_pairs, "Also write DIR/pairs/<s>_<t>/ for every pair");
+  cmd->add_option("--topology", args->topology, "Topology PDB for trajectory inputs");
+  cmd->add_option("--frames", args->frames, "Trajectory frames start:stop:step")->capture_default_str();
+  cmd->add_option("--dot", args->dot, "Write the flow graph as Graphviz DOT");
+  cmd->add_flag("-q,--quiet", args->quiet, "No progress output");
+  add_pair_options(*cmd, args->options);
+  return [args]() { return run_ensemble(*args); };
+}
+
+}  // namespace surfdiff::app

@@ -1,0 +1,283 @@
+#include "graph/ensemble.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
+
+#include "graph/matrix_output.hpp"
+#include "graph/pair_output.hpp"
+#include "graph/progress.hpp"
+#include "nodes/atomic_file.hpp"
+#include "nodes/error.hpp"
+
+namespace surfdiff {
+
+using nlohmann::json;
+
+std::vector<PairTask> plan_pairs(std::size_t n, const EnsembleOptions& o) {
+  std::vector<PairTask> out;
+  if (o.pairs == PairSelection::Against) {
+    if (o.against >= n) throw InputError("--pairs", "against: no member " + std::to_string(o.against));
+    for (std::size_t s = 0; s < n; ++s)
+      if (s != o.against) out.push_back({s, o.against});
+    return out;
+  }
+  const std::size_t b = std::max<std::size_t>(1, o.tile);
+  for (std::size_t bs = 0; bs < n; bs += b)
+    for (std::size_t bt = 0; bt < n; bt += b)
+      for (std::size_t s = bs; s < std::min(n, bs + b); ++s)
+        for (std::size_t t = bt; t < std::min(n, bt + b); ++t)
+          if (o.pairs == PairSelection::All || s < t) out.push_back({s, t});
+  return out;
+}
+
+double estimate_member_mb(const Structure& s, const DensityOptions& o) {
+  Vec3 lo(1e30f, 1e30f, 1e30f), hi(-1e30f, -1e30f, -1e30f);
+  for (const Atom& a : s.atoms) lo = min(lo, a.position), hi = max(hi, a.position);
+  const float pad = 2 * (2.0f + o.padding_voxels * o.spacing);
+  const double voxels = double((hi.x - lo.x + pad) / o.spacing) * ((hi.y - lo.y + pad) / o.spacing) *
+                        ((hi.z - lo.z + pad) / o.spacing);
+  // dense ρ, the OpenVDB copy (~1/4 of the box), the active mask, mesh (~Δ⁻² per Å² of surface)
+  return voxels * (4 + 2 + 1) / 1e6 + 8.0;
+}
+
+double estimate_pair_mb(const Structure& s, const DensityOptions& o) {
+  // Pair lattice ≈ 1.3 member lattices: two densities, packed (ρ,∇ρ) copies for the kernels,
+  // the GVF field (float4 × 2 buffers), active masks.
+  return 1.3 * (estimate_member_mb(s, o) - 8.0) / 7.0 * (4 + 4 + 16 + 16 + 32 + 2) + 20.0;
+}
+
+double peak_rss_mb() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  return 0;
+}
+
+namespace {
+
+std::size_t thread_count(int requested) {
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  return requested > 0 ? std::size_t(requested) : hw;
+}
+
+struct Budget {
+  std::size_t in_flight, cache;
+};
+
+Budget budget(const std::vector<Structure>& members, const EnsembleOptions& o, std::size_t threads) {
+  double member_mb = 0, pair_mb = 0;
+  for (const Structure& s : members) {
+    member_mb = std::max(member_mb, estimate_member_mb(s, o.pair.density));
+    pair_mb = std::max(pair_mb, estimate_pair_mb(s, o.pair.density));
+  }
+  const double base = 150.0;  // the program, OpenCL runtime, kernels
+  Budget b;
+  b.cache = o.member_cache ? o.member_cache
+                           : std::size_t(std::max(2.0, 0.5 * (o.memory_budget_mb - base) / member_mb));
+  b.cache = std::min(b.cache, members.size());
+  const double left = o.memory_budget_mb - base - double(b.cache) * member_mb;
+  b.in_flight = o.max_in_flight ? o.max_in_flight : std::size_t(std::max(1.0, std::floor(left / pair_mb)));
+  if (!o.max_in_flight) b.in_flight = std::min(b.in_flight, threads + 1);
+  return b;
+}
+
+json journal_header(const std::vector<Structure>& members, const EnsembleOptions& o) {
+  json m = json::array();
+  for (const Structure& s : members) m.push_back({{"label", s.label}, {"path", s.path}, {"model", s.model}});
+  json p = pair_options_json(o.pair);
+  p["pairs"] = o.pairs == PairSelection::All ? "all" : (o.pairs == PairSelection::Upper ? "upper" : "against");
+  if (o.pairs == PairSelection::Against) p["against"] = o.against;
+  p["custom_attribute"] = bool(o.attribute);
+  return {{"surfdiff_journal", 1}, {"members", m}, {"parameters", p}};
+}
+
+}  // namespace
+
+EnsembleGraph::EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, std::string out_dir,
+                             std::shared_ptr<ocl::Context> ctx)
+    : members_(std::move(members)),
+      options_(std::move(o)),
+      dir_(std::move(out_dir)),
+      pool_(std::move(ctx)),
+      cache_(members_.size(),
+             [this](std::size_t i, const ocl::Context* c) {
+               MemberProducts m = prepare_member(members_[i], options_.pair, "", c);
+               if (options_.attribute) m.potential = options_.attribute(members_[i]);
+               return m;
+             },
+             budget(members_, options_, thread_count(options_.threads)).cache),
+      max_in_flight_(budget(members_, options_, thread_count(options_.threads)).in_flight),
+      threads_(thread_count(options_.threads)),
+      pairs_(graph_,
+             [this](tbb::flow_control& fc) -> PairTask {
+               if (next_ >= pending_.size() || (interrupter_ && interrupter_->interrupted())) {
+                 fc.stop();
+                 return {};
+               }
+               return pending_[next_++];
+             }),
+      limiter_(graph_, max_in_flight_),
+      chain_(graph_, tbb::flow::unlimited, [this](const PairTask& t) { return compute(t); }),
+      journal_node_(graph_, tbb::flow::serial,
+                    [this](const PairRecord& r) {
+                      journal_->append(r);
+                      records_.push_back(r);
+                      if (on_progress_) on_progress_(records_.size(), 0);
+                      return r;
+                    }),
+      finished_(graph_),
+      release_(graph_, tbb::flow::unlimited, [](const PairRecord&) { return tbb::flow::continue_msg(); }) {
+  if (members_.empty()) throw InputError("ensemble", "no members");
+  std::set<std::string> seen;
+  for (const Structure& s : members_)
+    if (!seen.insert(s.label).second) throw InputError(s.path, "member label '" + s.label + "' is not unique");
+  tbb::flow::make_edge(pairs_, limiter_);
+  tbb::flow::make_edge(limiter_, chain_);
+  tbb::flow::make_edge(chain_, journal_node_);
+  tbb::flow::make_edge(journal_node_, finished_);
+  tbb::flow::make_edge(finished_, release_);
+  tbb::flow::make_edge(release_, limiter_.decrementer());
+}
+
+EnsembleGraph::~EnsembleGraph() = default;
+
+std::string EnsembleGraph::dot() const {
+  std::ostringstream d;
+  d << "digraph ensemble {\n  rankdir=LR;\n"
+    << "  pairs [label=\"pairs (input_node)\\n" << members_.size() << " members\"];\n"
+    << "  limiter [label=\"limiter\\n" << max_in_flight_ << " in flight\"];\n"
+    << "  pair_chain [label=\"pair_chain\\nalign, GVF, map, refine, measure\\nconcurrency " << threads_ << "\"];\n"
+    << "  member_cache [shape=box, label=\"member_cache\\ndensity, mesh, potential\"];\n"
+    << "  journal [label=\"journal (serial)\"];\n  finished [label=\"finished (broadcast)\"];\n"
+    << "  release [label=\"release\"];\n"
+    << "  pairs -> limiter -> pair_chain -> journal -> finished -> release;\n"
+    << "  release -> limiter [style=dashed, label=\"decrement\"];\n"
+    << "  member_cache -> pair_chain [style=dotted];\n}\n";
+  return d.str();
+}
+
+PairRecord EnsembleGraph::compute(const PairTask& t) {
+  const std::size_t now = ++in_flight_;
+  std::size_t peak = peak_in_flight_.load();
+  while (now > peak && !peak_in_flight_.compare_exchange_weak(peak, now)) {}
+  PairRecord rec;
+  rec.source = t.source, rec.target = t.target;
+  try {
+    ContextPool::Lease lease = pool_.acquire();
+    const auto s = cache_.get(t.source, lease.get());
+    const auto tt = cache_.get(t.target, lease.get());
+    const PairResult r = compare_pair(*s, *tt, options_.pair, lease.get(), false);
+    const GlobalDescriptors& g = r.global;
+    if (g.has_attribute) {
+      rec.D_phi = g.D_phi, rec.D_sign = g.D_sign, rec.D_phi_all = g.D_phi_all, rec.D_sign_all = g.D_sign_all;
+    }
+    rec.G = g.G, rec.G_all = g.G_all, rec.unmapped_fraction = g.unmapped_fraction;
+    rec.RMSD = r.alignment.rmsd;
+    rec.t_sum = r.times.sum();
+    rec.vertices = r.mapped.positions.size();
+    rec.ok = true;
+    if (options_.save_pairs)
+      write_pair_outputs(dir_ + "/pairs/" + std::to_string(t.source) + "_" + std::to_string(t.target), r,
+                         options_.pair, pool_.base().device().name);
+  } catch (const std::exception& e) {
+    rec.ok = false;
+    rec.error = e.what();
+  }
+  --in_flight_;
+  return rec;
+}
+
+EnsembleSummary EnsembleGraph::run(Interrupter* interrupter) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::error_code ec;
+  std::filesystem::create_directories(dir_, ec);
+  if (ec) throw InputError(dir_, "cannot create output directory (" + ec.message() + ")");
+  interrupter_ = interrupter;
+  journal_ = std::make_unique<Journal>(dir_ + "/journal.jsonl", journal_header(members_, options_), options_.resume);
+
+  const std::vector<PairTask> planned = plan_pairs(members_.size(), options_);
+  std::set<std::pair<std::size_t, std::size_t>> done;
+  std::vector<PairRecord> resumed;
+  for (const PairRecord& r : journal_->recorded())
+    if (done.insert({r.source, r.target}).second) resumed.push_back(r);
+  pending_.clear();
+  for (const PairTask& t : planned)
+    if (!done.count({t.source, t.target})) pending_.push_back(t);
+  next_ = 0;
+  records_.clear();
+
+  EnsembleSummary sum;
+  sum.planned = planned.size();
+  sum.resumed = resumed.size();
+  sum.threads = int(threads_);
+  sum.max_in_flight = max_in_flight_;
+
+  std::unique_ptr<Progress> progress;
+  if (options_.progress) progress = std::make_unique<Progress>(planned.size(), resumed.size());
+  std::size_t failed = 0;
+  on_progress_ = [&](std::size_t n, std::size_t) {
+    if (!records_.back().ok) ++failed;
+    if (progress) progress->update(n, failed);
+  };
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads_ + 1);
+    pairs_.activate();
+    graph_.wait_for_all();
+  }
+  if (progress) progress->finish();
+  on_progress_ = nullptr;
+
+  sum.computed = records_.size();
+  std::vector<PairRecord> all = resumed;
+  all.insert(all.end(), records_.begin(), records_.end());
+  for (const PairRecord& r : all) sum.failed += !r.ok;
+  sum.interrupted = interrupter && interrupter->interrupted();
+  sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  sum.pairs_per_s = sum.wall_s > 0 ? double(sum.computed) / sum.wall_s : 0;
+  sum.peak_rss_mb = peak_rss_mb();
+  sum.peak_in_flight = peak_in_flight_.load();
+  for (std::size_t i = 0; i < members_.size(); ++i) sum.member_computations.push_back(cache_.computations(i));
+
+  std::vector<std::string> labels;
+  for (const Structure& s : members_) labels.push_back(s.label);
+  write_matrices(dir_, labels, all);
+
+  json failures = json::array();
+  for (const PairRecord& r : all)
+    if (!r.ok) failures.push_back({{"source", labels[r.source]}, {"target", labels[r.target]}, {"error", r.error}});
+  json summary = {
+      {"members", labels},
+      {"paths", json::array()},
+      {"pairs", {{"planned", sum.planned}, {"resumed", sum.resumed}, {"computed", sum.computed},
+                 {"failed", sum.failed}, {"complete", !sum.interrupted && all.size() >= sum.planned}}},
+      {"interrupted", sum.interrupted},
+      {"wall_s", sum.wall_s},
+      {"pairs_per_s", sum.pairs_per_s},
+      {"peak_rss_mb", sum.peak_rss_mb},
+      {"memory_budget_mb", options_.memory_budget_mb},
+      {"threads", sum.threads},
+      {"max_in_flight", sum.max_in_flight},
+      {"peak_in_flight", sum.peak_in_flight},
+      {"member_cache", cache_.resident()},
+      {"member_computations", sum.member_computations},
+      {"failures", failures},
+      {"parameters", journal_header(members_, options_)["parameters"]},
+      {"device", pool_.base().device().name},
+      {"descriptors", PairRecord::descriptor_names()},
+  };
+  for (const Structure& s : members_) summary["paths"].push_back(s.path);
+  write_file_atomically(dir_ + "/summary.json", summary.dump(2) + "\n");
+  return sum;
+}
+
+}  // namespace surfdiff

@@ -1,0 +1,105 @@
+// The ensemble job on the oneTBB flow graph: all pairs of N members, bounded in flight, journaled.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <tbb/flow_graph.h>
+
+#include "graph/context_pool.hpp"
+#include "graph/interrupter.hpp"
+#include "graph/journal.hpp"
+#include "graph/member_cache.hpp"
+#include "graph/pair_chain.hpp"
+
+namespace surfdiff {
+
+struct PairTask {
+  std::size_t source = 0, target = 0;
+};
+
+enum class PairSelection { All, Upper, Against };
+
+struct EnsembleOptions {
+  PairOptions pair;
+  PairSelection pairs = PairSelection::All;
+  std::size_t against = 0;         // PairSelection::Against: every member onto this one
+  int threads = 0;                 // pair chains at once; 0 = all cores
+  std::size_t max_in_flight = 0;   // pairs between the limiter and the journal; 0 = from the budget
+  std::size_t member_cache = 0;    // members kept resident; 0 = from the budget
+  double memory_budget_mb = 2048;  // bound for the products and pairs in flight
+  bool resume = false;
+  std::size_t tile = 8;            // pairs are issued in tiles of tile × tile members
+  bool save_pairs = false;         // also write DIR/pairs/<s>_<t>/{result.json,mapped.ply}
+  bool progress = true;            // progress on stderr
+  // When set, replaces the potential as the compared attribute (a custom per-member field).
+  std::function<std::shared_ptr<const ScalarAttribute>(const Structure&)> attribute;
+};
+
+// The pairs an ensemble compares, in tile order (members reused while they are cached).
+std::vector<PairTask> plan_pairs(std::size_t members, const EnsembleOptions& o);
+
+struct EnsembleSummary {
+  std::size_t planned = 0, resumed = 0, computed = 0, failed = 0;
+  bool interrupted = false;
+  double wall_s = 0, pairs_per_s = 0;
+  double peak_rss_mb = 0;
+  std::size_t peak_in_flight = 0, max_in_flight = 0, member_cache = 0;
+  std::vector<std::size_t> member_computations;  // per member
+  int threads = 0;
+};
+
+// Nodes: pairs (input) → limiter → pair_chain (concurrency = threads) → journal (serial) →
+// finished (broadcast) → release → limiter.decrement. Attach your own nodes to finished().
+class EnsembleGraph {
+public:
+  EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, std::string out_dir,
+                std::shared_ptr<ocl::Context> ctx);
+  ~EnsembleGraph();
+
+  tbb::flow::graph& graph() { return graph_; }
+  tbb::flow::broadcast_node<PairRecord>& finished() { return finished_; }
+  const std::vector<Structure>& members() const { return members_; }
+  MemberCache& member_cache() { return cache_; }
+  // The graph as Graphviz DOT.
+  std::string dot() const;
+
+  // Runs every planned pair not already in the journal; writes the matrices and summary.json.
+  EnsembleSummary run(Interrupter* interrupter = nullptr);
+
+private:
+  PairRecord compute(const PairTask& t);
+
+  std::vector<Structure> members_;
+  EnsembleOptions options_;
+  std::string dir_;
+  ContextPool pool_;
+  MemberCache cache_;
+  std::unique_ptr<Journal> journal_;
+  std::vector<PairTask> pending_;
+  std::size_t next_ = 0;
+  Interrupter* interrupter_ = nullptr;
+  std::atomic<std::size_t> in_flight_{0}, peak_in_flight_{0};
+  std::vector<PairRecord> records_;
+  std::size_t max_in_flight_ = 0, threads_ = 0;
+
+  tbb::flow::graph graph_;
+  tbb::flow::input_node<PairTask> pairs_;
+  tbb::flow::limiter_node<PairTask> limiter_;
+  tbb::flow::function_node<PairTask, PairRecord> chain_;
+  tbb::flow::function_node<PairRecord, PairRecord> journal_node_;
+  tbb::flow::broadcast_node<PairRecord> finished_;
+  tbb::flow::function_node<PairRecord, tbb::flow::continue_msg> release_;
+  std::function<void(std::size_t, std::size_t)> on_progress_;
+};
+
+// Rough bytes a member's products and a pair in flight take (for the budget).
+double estimate_member_mb(const Structure& s, const DensityOptions& o);
+double estimate_pair_mb(const Structure& s, const DensityOptions& o);
+// Peak resident set of this process so far (VmHWM), MB.
+double peak_rss_mb();
+
+}  // namespace surfdiff

@@ -1,0 +1,47 @@
+// Per-member products (structure, density, mesh, potential), computed once and shared by pairs.
+#pragma once
+
+#include <condition_variable>
+#include <functional>
+#include <list>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "graph/pair_chain.hpp"
+
+namespace surfdiff {
+
+class MemberCache {
+public:
+  using Compute = std::function<MemberProducts(std::size_t member, const ocl::Context* ctx)>;
+
+  // capacity: members kept resident at most (least recently used ones are dropped once no pair
+  // holds them; a dropped member is recomputed if asked for again, which recomputations() counts).
+  MemberCache(std::size_t members, Compute compute, std::size_t capacity);
+
+  // The products of member i: computed by the first caller, waited for by concurrent callers.
+  // A member whose computation failed rethrows its error to every caller.
+  std::shared_ptr<const MemberProducts> get(std::size_t i, const ocl::Context* ctx);
+
+  std::size_t computations(std::size_t i) const;  // how often member i was computed
+  std::size_t total_computations() const;
+  std::size_t resident() const;
+
+private:
+  struct Slot {
+    std::shared_ptr<const MemberProducts> products;
+    std::exception_ptr error;
+    bool computing = false;
+    std::size_t computed = 0;
+  };
+  mutable std::mutex mutex_;
+  std::condition_variable ready_;
+  std::vector<Slot> slots_;
+  std::list<std::size_t> lru_;  // resident members, most recent first
+  Compute compute_;
+  std::size_t capacity_;
+};
+
+}  // namespace surfdiff

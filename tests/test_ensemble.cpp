@@ -1,0 +1,272 @@
+// The ensemble engine: matrices, determinism, the member cache, resume after SIGKILL, inputs.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "graph/journal.hpp"
+#include "graph/matrix_output.hpp"
+#include "test_support.hpp"
+
+using namespace surfdiff;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Matrix {
+  std::vector<std::string> labels;
+  std::vector<std::vector<double>> m;
+};
+Matrix read(const std::string& path) {
+  Matrix x;
+  read_matrix_csv(path, x.labels, x.m);
+  return x;
+}
+nlohmann::json summary(const std::string& dir) { return nlohmann::json::parse(test::read_file(dir + "/summary.json")); }
+
+std::vector<std::string> ensemble(const std::string& dir, std::vector<std::string> inputs, std::vector<std::string> extra) {
+  std::vector<std::string> argv = {test::surfdiff_binary(), "ensemble"};
+  argv.insert(argv.end(), inputs.begin(), inputs.end());
+  argv.insert(argv.end(), {"-o", dir});
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return argv;
+}
+
+// Spearman rank correlation.
+double spearman(std::vector<double> a, std::vector<double> b) {
+  auto ranks = [](const std::vector<double>& v) {
+    std::vector<std::size_t> idx(v.size());
+    for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+    std::sort(idx.begin(), idx.end(), [&](std::size_t x, std::size_t y) { return v[x] < v[y]; });
+    std::vector<double> r(v.size());
+    for (std::size_t i = 0; i < idx.size();) {
+      std::size_t j = i;
+      while (j + 1 < idx.size() && v[idx[j + 1]] == v[idx[i]]) ++j;
+      for (std::size_t k = i; k <= j; ++k) r[idx[k]] = 0.5 * double(i + j);
+      i = j + 1;
+    }
+    return r;
+  };
+  const auto ra = ranks(a), rb = ranks(b);
+  double ma = 0, mb = 0;
+  for (std::size_t i = 0; i < ra.size(); ++i) ma += ra[i], mb += rb[i];
+  ma /= double(ra.size()), mb /= double(rb.size());
+  double num = 0, da = 0, db = 0;
+  for (std::size_t i = 0; i < ra.size(); ++i)
+    num += (ra[i] - ma) * (rb[i] - mb), da += (ra[i] - ma) * (ra[i] - ma), db += (rb[i] - mb) * (rb[i] - mb);
+  return num / std::sqrt(da * db);
+}
+
+const std::vector<std::string> kFast = {"--spacing", "1.5", "--quiet"};
+
+}  // namespace
+
+TEST(Ensemble, ZincFingerMatrixIsCompleteAndMatchesSinglePairRuns) {
+  const std::string dir = test::scratch_dir("ens_zf") + "/out";
+  const auto r = test::run(ensemble(dir, {test::data("zinc_fingers")}, kFast));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const Matrix g = read(dir + "/G.csv");
+  ASSERT_EQ(g.labels.size(), 15u);
+  for (std::size_t i = 0; i < 15; ++i)
+    for (std::size_t j = 0; j < 15; ++j) {
+      ASSERT_TRUE(std::isfinite(g.m[i][j])) << i << "," << j;
+      if (i == j) EXPECT_LT(g.m[i][j], 0.05 * 1.5) << g.labels[i];
+      else EXPECT_GT(g.m[i][j], 0.1) << g.labels[i] << " " << g.labels[j];
+    }
+  const auto s = summary(dir);
+  EXPECT_EQ(s["pairs"]["computed"].get<int>(), 225);
+  EXPECT_EQ(s["pairs"]["failed"].get<int>(), 0);
+  // Every member's density and mesh was computed exactly once.
+  for (const auto& c : s["member_computations"]) EXPECT_EQ(c.get<int>(), 1);
+  // At most max_in_flight pairs between the limiter and the journal.
+  EXPECT_LE(s["peak_in_flight"].get<int>(), s["max_in_flight"].get<int>());
+  // The same numbers as 'surfdiff pair' one pair at a time.
+  const Matrix rmsd = read(dir + "/RMSD.csv");
+  const Matrix gall = read(dir + "/G_all.csv");
+  for (auto [i, j] : {std::pair{0, 1}, std::pair{5, 6}, std::pair{14, 3}, std::pair{9, 9}}) {
+    const std::string pd = test::scratch_dir("ens_zf_pair") + "/p";
+    const auto pr = test::run({test::surfdiff_binary(), "pair", test::data("zinc_fingers/" + g.labels[i] + ".pdb"),
+                               test::data("zinc_fingers/" + g.labels[j] + ".pdb"), "-o", pd, "--spacing", "1.5"});
+    ASSERT_EQ(pr.exit_code, 0) << pr.out;
+    const auto j2 = nlohmann::json::parse(test::read_file(pd + "/result.json"));
+    EXPECT_NEAR(g.m[i][j], j2["descriptors"]["G"].get<double>(), 1e-7 * (1 + g.m[i][j]));
+    EXPECT_NEAR(gall.m[i][j], j2["descriptors"]["G_all"].get<double>(), 1e-7 * (1 + gall.m[i][j]));
+    EXPECT_NEAR(rmsd.m[i][j], j2["descriptors"]["RMSD"].get<double>(), 1e-7);
+  }
+}
+
+TEST(Ensemble, ThreadCountDoesNotChangeTheMatrices) {
+  const std::string base = test::scratch_dir("ens_threads");
+  const std::vector<std::string> members = {test::data("zinc_fingers/1ard.pdb"), test::data("zinc_fingers/1znf.pdb"),
+                                            test::data("zinc_fingers/2drp1.pdb"), test::data("zinc_fingers/1zaa1.pdb"),
+                                            test::data("zinc_fingers/5znf.pdb")};
+  std::vector<std::string> outs;
+  for (const char* t : {"1", "2", "2"}) {
+    const std::string dir = base + "/t" + t + "_" + std::to_string(outs.size());
+    std::vector<std::string> extra = kFast;
+    extra.insert(extra.end(), {"--threads", t});
+    const auto r = test::run(ensemble(dir, members, extra));
+    ASSERT_EQ(r.exit_code, 0) << r.out;
+    outs.push_back(dir);
+  }
+  for (const char* name : {"G.csv", "G_all.csv", "RMSD.csv", "unmapped_fraction.csv", "G_sym.csv"})
+    for (std::size_t k = 1; k < outs.size(); ++k)
+      EXPECT_EQ(test::read_file(outs[0] + "/" + name), test::read_file(outs[k] + "/" + name)) << name;
+}
+
+TEST(Ensemble, ResumeAfterSigkillGivesTheSameMatricesWithoutRecomputing) {
+  const std::string base = test::scratch_dir("ens_resume");
+  const std::vector<std::string> inputs = {test::data("zinc_fingers")};
+  const std::string whole = base + "/whole", cut = base + "/cut";
+  ASSERT_EQ(test::run(ensemble(whole, inputs, kFast)).exit_code, 0);
+
+  // Start the same run and SIGKILL it once about half of the pairs are in the journal.
+  std::vector<std::string> argv = ensemble(cut, inputs, kFast);
+  pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> args;
+    for (auto& a : argv) args.push_back(a.data());
+    args.push_back(nullptr);
+    int devnull = open("/dev/null", O_WRONLY);
+    dup2(devnull, 1), dup2(devnull, 2);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  std::size_t lines = 0;
+  for (int wait = 0; wait < 6000 && lines < 1 + 225 / 2; ++wait) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    const std::string j = test::read_file(cut + "/journal.jsonl");
+    lines = std::size_t(std::count(j.begin(), j.end(), '\n'));
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  EXPECT_FALSE(test::file_exists(cut + "/G.csv"));  // matrices are written only at the end
+  const std::string before = test::read_file(cut + "/journal.jsonl");
+  const std::size_t finished_before = std::size_t(std::count(before.begin(), before.end(), '\n')) - 1;
+  ASSERT_GT(finished_before, 50u);
+  ASSERT_LT(finished_before, 225u);
+
+  std::vector<std::string> extra = kFast;
+  extra.push_back("--resume");
+  const auto r = test::run(ensemble(cut, inputs, extra));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto s = summary(cut);
+  EXPECT_EQ(s["pairs"]["resumed"].get<std::size_t>(), finished_before);
+  EXPECT_EQ(s["pairs"]["computed"].get<std::size_t>(), 225 - finished_before);
+  // No pair appears twice in the journal: nothing finished was recomputed.
+  std::istringstream journal(test::read_file(cut + "/journal.jsonl"));
+  std::string line;
+  std::getline(journal, line);
+  std::set<std::pair<int, int>> seen;
+  while (std::getline(journal, line)) {
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_TRUE(seen.insert({j["source"].get<int>(), j["target"].get<int>()}).second) << line;
+  }
+  EXPECT_EQ(seen.size(), 225u);
+  for (const char* name : {"G.csv", "RMSD.csv", "G_all.csv", "unmapped_fraction.csv"})
+    EXPECT_EQ(test::read_file(whole + "/" + name), test::read_file(cut + "/" + name)) << name;
+}
+
+TEST(Ensemble, AdenylateKinaseTransitionIsBanded) {
+  const std::string dir = test::scratch_dir("ens_adk") + "/out";
+  const auto r = test::run(ensemble(dir, {test::data("adk/adk_dims.dcd")},
+                                    {"--topology", test::data("adk/adk_closed.pdb"), "--frames", "::7",
+                                     "--spacing", "2.0", "--quiet", "--memory-budget", "1500"}));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const Matrix g = read(dir + "/G.csv");
+  ASSERT_EQ(g.labels.size(), 14u);
+  EXPECT_EQ(g.labels[1], "adk_dims#7");
+  std::vector<double> gap, value;
+  for (std::size_t i = 0; i < 14; ++i)
+    for (std::size_t j = 0; j < 14; ++j)
+      if (i != j) gap.push_back(double(i > j ? i - j : j - i)), value.push_back(g.m[i][j]);
+  const double rho = spearman(gap, value);
+  const auto s = summary(dir);
+  std::printf("adk DCD ::7 (14 frames) at 2.0 A: Spearman(|i-j|, G) = %.3f; %.2f pairs/s, peak RSS %.0f MB (budget 1500)\n",
+              rho, s["pairs_per_s"].get<double>(), s["peak_rss_mb"].get<double>());
+  EXPECT_GT(rho, 0.8);
+  EXPECT_LT(s["peak_rss_mb"].get<double>(), 1500.0);
+}
+
+TEST(Ensemble, InputsListsDirectoriesModelsAndTrajectories) {
+  const std::string base = test::scratch_dir("ens_inputs");
+  test::write_file(base + "/members.txt", "# three zinc fingers\n" + test::data("zinc_fingers/1ard.pdb") + "\n\n" +
+                                              test::data("zinc_fingers/1znf.pdb") + "\n" + test::data("zinc_fingers/5znf.pdb") + "\n");
+  auto r = test::run(ensemble(base + "/list", {base + "/members.txt"}, kFast));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(read(base + "/list/G.csv").labels, (std::vector<std::string>{"1ard", "1znf", "5znf"}));
+  // A multi-model NMR file against its first model.
+  r = test::run(ensemble(base + "/nmr", {test::data("nmr_ensembles/pdb2k39_truncated.pdb")},
+                         {"--spacing", "1.5", "--quiet", "--pairs", "against=0"}));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const Matrix nmr = read(base + "/nmr/G.csv");
+  ASSERT_EQ(nmr.labels.size(), 3u);
+  EXPECT_TRUE(std::isfinite(nmr.m[1][0]) && std::isfinite(nmr.m[2][0]));
+  EXPECT_FALSE(std::isfinite(nmr.m[0][1]));  // only the pairs against member 0
+  // An XTC trajectory, every 50th frame.
+  r = test::run(ensemble(base + "/xtc", {test::data("md_trajectories/1m40_100frames.xtc")},
+                         {"--topology", test::data("md_trajectories/1m40_sim.pdb"), "--frames", "::50",
+                          "--spacing", "2.0", "--quiet", "--pairs", "upper"}));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const Matrix xtc = read(base + "/xtc/G.csv");
+  EXPECT_EQ(xtc.labels, (std::vector<std::string>{"1m40_100frames#0", "1m40_100frames#50", "1m40_100frames#100"}));
+  EXPECT_TRUE(std::isfinite(xtc.m[0][2]));
+}
+
+TEST(Ensemble, BadInputAndFailingMembers) {
+  const std::string base = test::scratch_dir("ens_bad");
+  // A member that cannot be aligned fails its pairs; the rest completes.
+  test::write_file(base + "/cb_only.pdb",
+                   "ATOM      1  CB  ALA A   1       0.000   0.000   0.000  1.00  0.00           C\n"
+                   "ATOM      2  CB  ALA A   2       3.800   0.000   0.000  1.00  0.00           C\n"
+                   "ATOM      3  CB  ALA A   3       7.600   0.000   0.000  1.00  0.00           C\nEND\n");
+  auto r = test::run(ensemble(base + "/fail", {test::data("zinc_fingers/1ard.pdb"), base + "/cb_only.pdb",
+                                               test::data("zinc_fingers/1znf.pdb")}, kFast));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const Matrix g = read(base + "/fail/G.csv");
+  EXPECT_TRUE(std::isfinite(g.m[0][2]) && std::isfinite(g.m[2][0]));
+  EXPECT_FALSE(std::isfinite(g.m[0][1]));
+  const auto s = summary(base + "/fail");
+  EXPECT_EQ(s["pairs"]["failed"].get<int>(), 5);  // every pair with the member that has no backbone, cb→cb too
+  bool error_in_journal = test::read_file(base + "/fail/journal.jsonl").find("matched backbone atoms") != std::string::npos;
+  EXPECT_TRUE(error_in_journal);
+
+  // A topology whose atom count differs from the trajectory's.
+  r = test::run(ensemble(base + "/mismatch", {test::data("adk/adk_dims.dcd")},
+                         {"--topology", test::data("calb/1tca.pdb"), "--quiet"}));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find("1tca.pdb"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("adk_dims.dcd"), std::string::npos) << r.out;
+  // Truncated trajectories.
+  for (const char* rel : {"adk/adk_dims.dcd", "md_trajectories/1m40_100frames.xtc"}) {
+    const std::string full = test::read_file(test::data(rel));
+    const std::string cut = base + "/cut_" + fs::path(rel).filename().string();
+    test::write_file(cut, full.substr(0, full.size() / 2 + 7));
+    const std::string top = std::string(rel).find("adk") != std::string::npos ? test::data("adk/adk_closed.pdb")
+                                                                               : test::data("md_trajectories/1m40_sim.pdb");
+    r = test::run(ensemble(base + "/trunc", {cut}, {"--topology", top, "--quiet"}));
+    EXPECT_NE(r.exit_code, 0) << rel;
+    EXPECT_NE(r.out.find(cut), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("truncated"), std::string::npos) << r.out;
+    EXPECT_FALSE(test::file_exists(base + "/trunc/G.csv"));
+  }
+  // Options.
+  r = test::run(ensemble(base + "/opt", {test::data("zinc_fingers")}, {"--pairs", "against=nobody", "--quiet"}));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find("--pairs"), std::string::npos) << r.out;
+}
