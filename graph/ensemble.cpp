@@ -91,7 +91,7 @@ Budget budget(const std::vector<Structure>& members, const EnsembleOptions& o, s
   return b;
 }
 
-json journal_header(const std::vector<Structure>& members, const EnsembleOptions& o) {
+json make_journal_header(const std::vector<Structure>& members, const EnsembleOptions& o) {
   json m = json::array();
   for (const Structure& s : members) m.push_back({{"label", s.label}, {"path", s.path}, {"model", s.model}});
   json p = pair_options_json(o.pair);
@@ -120,7 +120,18 @@ EnsembleGraph::EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, 
       threads_(thread_count(options_.threads)),
       pairs_(graph_,
              [this](tbb::flow_control& fc) -> PairTask {
-               if (next_ >= pending_.size() || (interrupter_ && interrupter_->interrupted())) {
+               if (interrupter_ && interrupter_->interrupted()) {
+                 fc.stop();
+                 return {};
+               }
+               if (options_.task_source) {
+                 PairTask t;
+                 while (options_.task_source(t))
+                   if (!done_.count({t.source, t.target})) return t;
+                 fc.stop();
+                 return {};
+               }
+               if (next_ >= pending_.size()) {
                  fc.stop();
                  return {};
                }
@@ -130,7 +141,7 @@ EnsembleGraph::EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, 
       chain_(graph_, tbb::flow::unlimited, [this](const PairTask& t) { return compute(t); }),
       journal_node_(graph_, tbb::flow::serial,
                     [this](const PairRecord& r) {
-                      journal_->append(r);
+                      if (journal_) journal_->append(r);
                       records_.push_back(r);
                       if (on_progress_) on_progress_(records_.size(), 0);
                       return r;
@@ -150,6 +161,8 @@ EnsembleGraph::EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, 
 }
 
 EnsembleGraph::~EnsembleGraph() = default;
+
+nlohmann::json EnsembleGraph::journal_header() const { return surfdiff::make_journal_header(members_, options_); }
 
 std::string EnsembleGraph::dot() const {
   std::ostringstream d;
@@ -203,16 +216,22 @@ EnsembleSummary EnsembleGraph::run(Interrupter* interrupter) {
   std::filesystem::create_directories(dir_, ec);
   if (ec) throw InputError(dir_, "cannot create output directory (" + ec.message() + ")");
   interrupter_ = interrupter;
-  journal_ = std::make_unique<Journal>(dir_ + "/journal.jsonl", journal_header(members_, options_), options_.resume);
+  if (!options_.journal_file.empty())
+    journal_ = std::make_unique<Journal>(dir_ + "/" + options_.journal_file, make_journal_header(members_, options_),
+                                         options_.resume);
 
-  const std::vector<PairTask> planned = plan_pairs(members_.size(), options_);
-  std::set<std::pair<std::size_t, std::size_t>> done;
+  std::vector<PairTask> planned = plan_pairs(members_.size(), options_);
+  if (options_.owns) planned.erase(std::remove_if(planned.begin(), planned.end(),
+                                                  [&](const PairTask& t) { return !options_.owns(t); }),
+                                   planned.end());
+  done_.clear();
   std::vector<PairRecord> resumed;
-  for (const PairRecord& r : journal_->recorded())
-    if (done.insert({r.source, r.target}).second) resumed.push_back(r);
+  if (journal_)
+    for (const PairRecord& r : journal_->recorded())
+      if (done_.insert({r.source, r.target}).second) resumed.push_back(r);
   pending_.clear();
   for (const PairTask& t : planned)
-    if (!done.count({t.source, t.target})) pending_.push_back(t);
+    if (!done_.count({t.source, t.target})) pending_.push_back(t);
   next_ = 0;
   records_.clear();
 
@@ -250,6 +269,8 @@ EnsembleSummary EnsembleGraph::run(Interrupter* interrupter) {
 
   std::vector<std::string> labels;
   for (const Structure& s : members_) labels.push_back(s.label);
+  all_records_ = all;
+  if (!options_.write_outputs) return sum;
   write_matrices(dir_, labels, all);
 
   json failures = json::array();
@@ -271,7 +292,7 @@ EnsembleSummary EnsembleGraph::run(Interrupter* interrupter) {
       {"member_cache", cache_.resident()},
       {"member_computations", sum.member_computations},
       {"failures", failures},
-      {"parameters", journal_header(members_, options_)["parameters"]},
+      {"parameters", make_journal_header(members_, options_)["parameters"]},
       {"device", pool_.base().device().name},
       {"descriptors", PairRecord::descriptor_names()},
   };

@@ -4,9 +4,11 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
 #include <tbb/flow_graph.h>
 
 #include "graph/context_pool.hpp"
@@ -37,6 +39,14 @@ struct EnsembleOptions {
   bool progress = true;            // progress on stderr
   // When set, replaces the potential as the compared attribute (a custom per-member field).
   std::function<std::shared_ptr<const ScalarAttribute>(const Structure&)> attribute;
+
+  // Distribution hooks (shards, MPI). owns: which planned pairs this process computes (all
+  // when unset). task_source: when set, the pairs come from it instead of the plan, one per
+  // call, until it returns false (dynamic assignment); the journal still skips finished ones.
+  std::function<bool(const PairTask&)> owns;
+  std::function<bool(PairTask&)> task_source;
+  std::string journal_file = "journal.jsonl";  // relative to the output directory; "" = none
+  bool write_outputs = true;                     // matrices and summary.json at the end
 };
 
 // The pairs an ensemble compares, in tile order (members reused while they are cached).
@@ -69,6 +79,10 @@ public:
 
   // Runs every planned pair not already in the journal; writes the matrices and summary.json.
   EnsembleSummary run(Interrupter* interrupter = nullptr);
+  // The records of the last run: the journal's earlier ones, then this run's.
+  const std::vector<PairRecord>& records() const { return all_records_; }
+  // The journal's header for these members and options (what resume and merge compare).
+  nlohmann::json journal_header() const;
 
 private:
   PairRecord compute(const PairTask& t);
@@ -83,7 +97,8 @@ private:
   std::size_t next_ = 0;
   Interrupter* interrupter_ = nullptr;
   std::atomic<std::size_t> in_flight_{0}, peak_in_flight_{0};
-  std::vector<PairRecord> records_;
+  std::vector<PairRecord> records_, all_records_;
+  std::set<std::pair<std::size_t, std::size_t>> done_;
   std::size_t max_in_flight_ = 0, threads_ = 0;
 
   tbb::flow::graph graph_;
