@@ -22,3 +22,9 @@ foreach(src IN LISTS SURFDIFF_TESTS)
   add_dependencies(${name} surfdiff)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The installed package and an example program that embeds surfdiff's nodes with its own.
+add_test(NAME embedding_example
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/embedding_example.sh" "${CMAKE_BINARY_DIR}"
+                 "${SURFDIFF_SHARED_DATA}" "${CMAKE_SOURCE_DIR}")
+set_tests_properties(embedding_example PROPERTIES TIMEOUT 900)

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs surfdiff from the build tree into a scratch prefix, builds the embedding example
+# against the installed CMake package alone, and runs it on three zinc fingers.
+set -euo pipefail
+build=$1 data=$2 source=$3
+work="$build/tests/scratch/embedding"
+rm -rf "$work" && mkdir -p "$work"
+cmake --install "$build" --prefix "$work/prefix" >/dev/null
+cmake -S "$source/examples/embed_custom_attribute" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" \
+      -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$work/build" -j2 >/dev/null
+out="$work/out"
+"$work/build/hydrophobicity_matrix" "$out" "$data/zinc_fingers/1ard.pdb" "$data/zinc_fingers/1znf.pdb" \
+    "$data/zinc_fingers/5znf.pdb" | tee "$work/log.txt"
+grep -q "9 pairs (9 seen by our node)" "$work/log.txt"
+# The custom attribute's matrix: every off-diagonal cell present and positive.
+python3 - "$out/D_phi.csv" <<'PY'
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+assert rows[0][1:] == ["1ard", "1znf", "5znf"], rows[0]
+for i, row in enumerate(rows[1:]):
+    for j, cell in enumerate(row[1:]):
+        v = float(cell)
+        assert (v < 1e-4) if i == j else (v > 0.01), (i, j, v)
+print("embedding example: custom-attribute matrix OK")
+PY
