@@ -186,7 +186,7 @@ TEST(Ensemble, AdenylateKinaseTransitionIsBanded) {
   const std::string dir = test::scratch_dir("ens_adk") + "/out";
   const auto r = test::run(ensemble(dir, {test::data("adk/adk_dims.dcd")},
                                     {"--topology", test::data("adk/adk_closed.pdb"), "--frames", "::7",
-                                     "--spacing", "2.0", "--quiet", "--memory-budget", "1500"}));
+                                     "--spacing", "2.0", "--quiet", "--memory-budget", "400"}));
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const Matrix g = read(dir + "/G.csv");
   ASSERT_EQ(g.labels.size(), 14u);
@@ -197,10 +197,10 @@ TEST(Ensemble, AdenylateKinaseTransitionIsBanded) {
       if (i != j) gap.push_back(double(i > j ? i - j : j - i)), value.push_back(g.m[i][j]);
   const double rho = spearman(gap, value);
   const auto s = summary(dir);
-  std::printf("adk DCD ::7 (14 frames) at 2.0 A: Spearman(|i-j|, G) = %.3f; %.2f pairs/s, peak RSS %.0f MB (budget 1500)\n",
+  std::printf("adk DCD ::7 (14 frames) at 2.0 A: Spearman(|i-j|, G) = %.3f; %.2f pairs/s, peak RSS %.0f MB (budget 400)\n",
               rho, s["pairs_per_s"].get<double>(), s["peak_rss_mb"].get<double>());
   EXPECT_GT(rho, 0.8);
-  EXPECT_LT(s["peak_rss_mb"].get<double>(), 1500.0);
+  EXPECT_LT(s["peak_rss_mb"].get<double>(), 400.0);
 }
 
 TEST(Ensemble, InputsListsDirectoriesModelsAndTrajectories) {
