@@ -16,8 +16,16 @@ int main(int argc, char** argv) {
   surfdiff::app::register_commands(app);
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // One line, like every other error (CLI11 would add a second "Run with --help" line).
+    std::fprintf(stderr, "surfdiff: error: %s (see --help)\n", e.what());
+    return e.get_exit_code();
   }
   try {
     return surfdiff::app::run_selected(app);

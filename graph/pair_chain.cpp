@@ -119,7 +119,10 @@ PairResult compare_pair(const MemberProducts& S, const MemberProducts& T, const 
   if (r.lattice.voxels() > o.density.max_voxels)
     throw InputError("--max-voxels", "the pair lattice of " + S.structure.path + " and " +
                                          T.structure.path + " would have " +
-                                         std::to_string(r.lattice.voxels()) + " voxels");
+                                         std::to_string(r.lattice.voxels()) + " voxels (about " +
+                                         std::to_string(r.lattice.voxels() * 4 / 1000000) +
+                                         " MB per float field), more than the budget of " +
+                                         std::to_string(o.density.max_voxels) + "; raise --max-voxels");
   const ScalarField density_T = embed(T.density.field, r.lattice);
   const ScalarField density_S = resample(S.density.field, R, r.lattice);
   const std::vector<std::uint8_t> active_T = active_cells(density_T, iso);

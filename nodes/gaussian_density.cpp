@@ -58,14 +58,26 @@ Lattice density_lattice(const std::vector<DensityAtom>& atoms, const DensityOpti
     hi = max(hi, a.position);
     max_sigma = std::max(max_sigma, a.sigma);
   }
-  const Lattice l = Lattice::covering(lo, hi, o.spacing, max_sigma + o.padding_voxels * o.spacing);
-  if (l.voxels() > o.max_voxels || l.nx <= 0)
-    throw InputError("--spacing", "the lattice would have " + std::to_string(l.voxels()) +
-                                      " voxels (" + std::to_string(l.nx) + "x" +
-                                      std::to_string(l.ny) + "x" + std::to_string(l.nz) +
-                                      "), more than the budget of " +
-                                      std::to_string(o.max_voxels) +
-                                      "; use a coarser spacing or raise --max-voxels");
+  const float pad = max_sigma + o.padding_voxels * o.spacing;
+  // Count the voxels in double first: far-apart or huge coordinates must be refused before
+  // any index arithmetic or allocation.
+  double voxels = 1;
+  int dims[3];
+  for (int a = 0; a < 3; ++a) {
+    const double n = std::ceil((double(hi[a]) + pad) / o.spacing) - std::floor((double(lo[a]) - pad) / o.spacing) + 1;
+    voxels *= n;
+    dims[a] = n < 2e9 ? int(n) : -1;
+  }
+  if (!(voxels <= double(o.max_voxels)))
+    throw InputError("--max-voxels",
+                     "the lattice would have " + std::to_string(std::llround(std::min(voxels, 9e18))) + " voxels (" +
+                         (dims[0] > 0 ? std::to_string(dims[0]) : std::string("huge")) + "x" +
+                         (dims[1] > 0 ? std::to_string(dims[1]) : std::string("huge")) + "x" +
+                         (dims[2] > 0 ? std::to_string(dims[2]) : std::string("huge")) + ", about " +
+                         std::to_string(std::llround(std::min(voxels, 9e18) * 4 / 1e6)) +
+                         " MB per float field; a pair holds about 12 such fields), more than the budget of " +
+                         std::to_string(o.max_voxels) + "; raise --max-voxels or use a coarser --spacing");
+  const Lattice l = Lattice::covering(lo, hi, o.spacing, pad);
   return l;
 }
 
@@ -176,9 +188,10 @@ Density gaussian_density(const std::vector<DensityAtom>& atoms, const Lattice& l
                          const DensityOptions& o, const ocl::Context* ctx) {
   o.validate();
   if (lattice.voxels() > o.max_voxels)
-    throw InputError("--spacing", "the lattice has " + std::to_string(lattice.voxels()) +
-                                      " voxels, more than the budget of " +
-                                      std::to_string(o.max_voxels));
+    throw InputError("--max-voxels", "the lattice has " + std::to_string(lattice.voxels()) + " voxels (about " +
+                                         std::to_string(lattice.voxels() * 4 / 1000000) +
+                                         " MB per float field), more than the budget of " +
+                                         std::to_string(o.max_voxels) + "; raise --max-voxels");
   Density d;
   d.field.lattice = lattice;
   d.field.values.assign(lattice.voxels(), 0.0f);

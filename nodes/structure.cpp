@@ -17,6 +17,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <tuple>
 #include <sstream>
 #include <unordered_map>
 #include <utility>
@@ -261,10 +262,20 @@ void finish(Structure& s, const Selection& sel, std::size_t read, const std::str
   if (read == 0) throw InputError(where, "no atoms in the atom records");
   if (s.atoms.empty())
     throw InputError(where, "the selection (" + sel.describe() + ") leaves no atoms of " + std::to_string(read));
-  for (const Atom& a : s.atoms)
+  // Beyond ±1e5 Å no protein lies, and lattices over such spans cannot be indexed.
+  constexpr float kFar = 1e5f;
+  std::set<std::tuple<std::string, int, char, std::string, std::string>> seen;
+  for (const Atom& a : s.atoms) {
+    const std::string who = "atom " + a.name + " of " + a.residue + " " + std::to_string(a.seqid) +
+                            (a.chain.empty() ? "" : " chain " + a.chain);
     if (!std::isfinite(a.position.x) || !std::isfinite(a.position.y) || !std::isfinite(a.position.z))
-      throw InputError(where, "atom " + a.name + " of " + a.residue + " " + std::to_string(a.seqid) +
-                                  " has a non-finite coordinate");
+      throw InputError(where, who + " has a non-finite coordinate");
+    if (std::fabs(a.position.x) > kFar || std::fabs(a.position.y) > kFar || std::fabs(a.position.z) > kFar)
+      throw InputError(where, who + " has a coordinate beyond 1e5 A");
+    if (!seen.emplace(a.chain, a.seqid, a.icode, a.residue, a.name).second)
+      throw InputError(where, who + " appears twice" +
+                                  (s.model > 0 ? " in model " + std::to_string(s.model) : std::string()));
+  }
 }
 
 void check_chains_exist(const Selection& sel, const std::set<std::string>& present, const std::string& path) {
@@ -288,12 +299,22 @@ struct NameNote {
 };
 using NameNotes = std::map<std::pair<std::string, std::string>, NameNote>;
 
-NameNotes scan_pdb_elements(const std::vector<std::string>& lines, std::size_t& records) {
+NameNotes scan_pdb_elements(const std::vector<std::string>& lines, std::size_t& records, const std::string& path) {
   NameNotes notes;
   records = 0;
-  for (const std::string& line : lines) {
+  for (std::size_t li = 0; li < lines.size(); ++li) {
+    const std::string& line = lines[li];
+    // Record names are ASCII (gemmi packs them into an int: other bytes are undefined there).
+    for (std::size_t c = 0; c < std::min<std::size_t>(line.size(), 6); ++c)
+      if (static_cast<unsigned char>(line[c]) >= 0x80)
+        throw InputError(path, "line " + std::to_string(li + 1) + ": the record name is not ASCII text");
     if (!is_atom_record(line)) continue;
     ++records;
+    // Coordinates end at column 54: a shorter record is a cut line (a truncated download).
+    if (line.find_last_not_of(" \t") + 1 < 54)
+      throw InputError(path, "line " + std::to_string(li + 1) + ": truncated " + trim(line.substr(0, 6)) +
+                                 " record (coordinates need columns 31-54, the line has " +
+                                 std::to_string(line.find_last_not_of(" \t") + 1) + ")");
     if (line.size() < 20) continue;
     const std::string name = trim(line.substr(12, 4));
     const std::string res = trim(line.substr(17, 3));
@@ -379,7 +400,7 @@ std::vector<Structure> read_with_gemmi(const std::string& path, const std::strin
   gemmi::Structure gst;
   if (format == Format::Pdb) {
     std::size_t records = 0;
-    notes = scan_pdb_elements(lines, records);
+    notes = scan_pdb_elements(lines, records, path);
     if (records == 0) throw InputError(path, "no ATOM/HETATM records");
   }
   try {
