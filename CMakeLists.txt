@@ -11,6 +11,8 @@ endif()
 
 option(SURFDIFF_BUILD_TESTS "Build the test suite" ON)
 option(SURFDIFF_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(SURFDIFF_BUILD_BENCH "Build the benchmarks (bench/)" ON)
+option(SURFDIFF_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang; instruments every library)" OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -21,6 +23,10 @@ set(CMAKE_BUILD_RPATH_USE_ORIGIN ON)
 add_compile_options(-Wall -Wextra -Wno-maybe-uninitialized)
 if(SURFDIFF_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SURFDIFF_BUILD_FUZZERS)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -Wno-unknown-warning-option)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -52,6 +58,9 @@ add_subdirectory(nodes)
 add_subdirectory(graph)
 add_subdirectory(render)
 add_subdirectory(apps)
+if(SURFDIFF_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 
 # The installed CMake package: find_package(surfdiff) gives surfdiff::opencl, ::nodes, ::graph.
 install(EXPORT surfdiffTargets NAMESPACE surfdiff:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/surfdiff)
@@ -61,6 +70,10 @@ write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/surfdiffConfigVers
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/surfdiffConfig.cmake" "${CMAKE_CURRENT_BINARY_DIR}/surfdiffConfigVersion.cmake"
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/surfdiff)
+
+if(SURFDIFF_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
 
 if(SURFDIFF_BUILD_TESTS)
   enable_testing()

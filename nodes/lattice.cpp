@@ -87,16 +87,32 @@ Vec3 ScalarField::gradient(const Vec3& p) const {
 }
 
 std::vector<float> ScalarField::packed_with_gradient() const {
+  // Row by row with direct strides (the same differences as node_derivative(): central inside,
+  // one-sided at the boundary, 0 along an axis of one node).
+  const Lattice& l = lattice;
   std::vector<float> out(values.size() * 4);
-  for (int k = 0; k < lattice.nz; ++k)
-    for (int j = 0; j < lattice.ny; ++j)
-      for (int i = 0; i < lattice.nx; ++i) {
-        const std::size_t n = lattice.index(i, j, k);
-        out[4 * n + 0] = values[n];
-        out[4 * n + 1] = node_derivative(*this, i, j, k, 0);
-        out[4 * n + 2] = node_derivative(*this, i, j, k, 1);
-        out[4 * n + 3] = node_derivative(*this, i, j, k, 2);
+  const std::size_t sy = std::size_t(l.nx), sz = std::size_t(l.nx) * std::size_t(l.ny);
+  const float h = l.spacing;
+  for (int k = 0; k < l.nz; ++k)
+    for (int j = 0; j < l.ny; ++j) {
+      const std::size_t row = std::size_t(j) * sy + std::size_t(k) * sz;
+      const int jlo = std::max(j - 1, 0), jhi = std::min(j + 1, l.ny - 1);
+      const int klo = std::max(k - 1, 0), khi = std::min(k + 1, l.nz - 1);
+      const float dy = float(jhi - jlo) * h, dz = float(khi - klo) * h;
+      const float* ylo = &values[std::size_t(jlo) * sy + std::size_t(k) * sz];
+      const float* yhi = &values[std::size_t(jhi) * sy + std::size_t(k) * sz];
+      const float* zlo = &values[std::size_t(j) * sy + std::size_t(klo) * sz];
+      const float* zhi = &values[std::size_t(j) * sy + std::size_t(khi) * sz];
+      const float* f = &values[row];
+      float* o = &out[4 * row];
+      for (int i = 0; i < l.nx; ++i) {
+        const int ilo = std::max(i - 1, 0), ihi = std::min(i + 1, l.nx - 1);
+        o[4 * i + 0] = f[i];
+        o[4 * i + 1] = l.nx < 2 ? 0.0f : (f[ihi] - f[ilo]) / (float(ihi - ilo) * h);
+        o[4 * i + 2] = l.ny < 2 ? 0.0f : (yhi[i] - ylo[i]) / dy;
+        o[4 * i + 3] = l.nz < 2 ? 0.0f : (zhi[i] - zlo[i]) / dz;
       }
+    }
   return out;
 }
 

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "nodes/error.hpp"
+#include "opencl/context.hpp"
 #include "opencl/mapping.hpp"
 
 namespace surfdiff {
@@ -38,6 +39,49 @@ std::vector<float> pack_walkway(const GvfField& field, const ScalarField& reach)
   }
   return w;
 }
+
+// 64-bit FNV-1a-style hash of a float array's bits, four lanes at a time (memory-bound).
+std::uint64_t content_hash(const float* f, std::size_t n) {
+  std::uint64_t h[4] = {1469598103934665603ull, 1099511628211ull, 7809847782465536322ull, 2ull};
+  const std::uint32_t* u = reinterpret_cast<const std::uint32_t*>(f);
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4)
+    for (int l = 0; l < 4; ++l) h[l] = (h[l] ^ u[i + std::size_t(l)]) * 1099511628211ull;
+  for (; i < n; ++i) h[0] = (h[0] ^ u[i]) * 1099511628211ull;
+  return h[0] ^ (h[1] * 31) ^ (h[2] * 961) ^ (h[3] * 29791) ^ n;
+}
+
+// The device walkways of the last fields this thread mapped on: a pair maps S onto T and
+// backtracks refined vertices with the same field several times, so the packed lattice is
+// uploaded once per (field, reach density, context) instead of once per call. Entries are
+// found by the content hash of both arrays (not by address), so a new field is never mistaken
+// for an old one that lived at the same address. Any queue of the same OpenCL context may use them.
+struct WalkwayCache {
+  struct Entry {
+    cl_context context = nullptr;  // the buffer holds a reference: the handle stays unique
+    std::uint64_t field_hash = 0, reach_hash = 0;
+    std::size_t nodes = 0;
+    ocl::Buffer buffer;
+  };
+  Entry entries[2];
+  int next = 0;
+
+  const ocl::Buffer& get(const ocl::Context& ctx, const GvfField& field, const ScalarField& reach) {
+    const std::uint64_t fh = content_hash(field.v.data(), field.v.size());
+    const std::uint64_t rh = content_hash(reach.values.data(), reach.values.size());
+    for (Entry& e : entries)
+      if (e.context == ctx.context() && e.field_hash == fh && e.reach_hash == rh && e.nodes == reach.values.size())
+        return e.buffer;
+    Entry& e = entries[next];
+    next = 1 - next;
+    e.context = ctx.context();
+    e.field_hash = fh;
+    e.reach_hash = rh;
+    e.nodes = reach.values.size();
+    e.buffer = ctx.upload(pack_walkway(field, reach), CL_MEM_READ_ONLY);
+    return e.buffer;
+  }
+};
 
 struct Sample {
   float x, y, z, w;  // v and ρ
@@ -202,8 +246,8 @@ VertexPaths deform_onto(const std::vector<Vec3>& start, const GvfField& field,
   out.crossings.assign(n, 0);
   std::vector<int> status(n, kMoving);
 
-  const std::vector<float> walkway = pack_walkway(field, reach_density);
   if (!ctx) {
+    const std::vector<float> walkway = pack_walkway(field, reach_density);
     const Walker walker(walkway, l, options);
     for (std::size_t v = 0; v < n; ++v)
       status[v] = walker.walk(out.position[v], out.g[v], out.steps[v], out.crossings[v]);
@@ -214,7 +258,8 @@ VertexPaths deform_onto(const std::vector<Vec3>& start, const GvfField& field,
     std::vector<float> xyz(3 * n);
     for (std::size_t v = 0; v < n; ++v)
       for (int a = 0; a < 3; ++a) xyz[3 * v + a] = start[v][a];
-    const ocl::MapRun run = ocl::deform(*ctx, grid, walkway, xyz, schedule);
+    thread_local WalkwayCache cache;
+    const ocl::MapRun run = ocl::deform_on_device(*ctx, grid, cache.get(*ctx, field, reach_density), xyz, schedule);
     for (std::size_t v = 0; v < n; ++v) {
       out.position[v] = Vec3(run.pos_g[4 * v], run.pos_g[4 * v + 1], run.pos_g[4 * v + 2]);
       out.g[v] = run.pos_g[4 * v + 3];

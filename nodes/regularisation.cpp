@@ -19,19 +19,29 @@ void RegularisationOptions::validate() const {
 }
 
 void vertex_adjacency(const Mesh& mesh, std::vector<int>& start, std::vector<int>& neighbours) {
+  // Two flat passes (count, fill) and a sort per vertex: no per-vertex allocations.
   const std::size_t n = mesh.positions.size();
-  std::vector<std::vector<int>> adj(n);
+  std::vector<int> offset(n + 1, 0);
+  for (const Triangle& t : mesh.triangles)
+    for (int e = 0; e < 3; ++e) offset[std::size_t(t[e]) + 1] += 2;
+  for (std::size_t v = 0; v < n; ++v) offset[v + 1] += offset[v];
+  std::vector<int> all(static_cast<std::size_t>(offset[n]));
+  std::vector<int> fill(offset.begin(), offset.end() - 1);
   for (const Triangle& t : mesh.triangles)
     for (int e = 0; e < 3; ++e) {
-      adj[t[e]].push_back(int(t[(e + 1) % 3]));
-      adj[t[e]].push_back(int(t[(e + 2) % 3]));
+      int& at = fill[t[e]];
+      all[std::size_t(at++)] = int(t[(e + 1) % 3]);
+      all[std::size_t(at++)] = int(t[(e + 2) % 3]);
     }
   start.assign(n + 1, 0);
   neighbours.clear();
+  neighbours.reserve(all.size() / 2 + n);
   for (std::size_t v = 0; v < n; ++v) {
-    std::sort(adj[v].begin(), adj[v].end());
-    adj[v].erase(std::unique(adj[v].begin(), adj[v].end()), adj[v].end());
-    neighbours.insert(neighbours.end(), adj[v].begin(), adj[v].end());
+    int* first = all.data() + offset[v];
+    int* last = all.data() + offset[v + 1];
+    std::sort(first, last);
+    last = std::unique(first, last);
+    neighbours.insert(neighbours.end(), first, last);
     start[v + 1] = int(neighbours.size());
   }
 }

@@ -1,5 +1,7 @@
 #include "opencl/gvf.hpp"
 
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <utility>
 
@@ -7,14 +9,24 @@ namespace surfdiff::ocl {
 
 namespace {
 
-// Work-group width along x for the row-major stencil: a power of two (the residual reduction
-// needs one), at least 32, at most 128 (TOOLCHAIN.md: (128,1,1) beat PoCL's own choice) and
-// no wider than the rows need or the device allows.
-std::size_t stencil_width(const Context& ctx, int nx) {
+// Work-group shape (w, 1, 1) for the row-major stencil: w a power of two (the residual
+// reduction needs one), at least 32, at most 128 and no wider than the rows need or the device
+// allows. Measured on PoCL, CALB pair lattice 78×77×80, in one run: (128, 1, 1) 159 ms for 50
+// iterations, (16, 4, 1) 226 ms, (8, 8, 1) 257 ms. SURFDIFF_GVF_LOCAL="w,h" overrides it (for
+// such measurements).
+void stencil_shape(const Context& ctx, int nx, std::size_t local[3]) {
   std::size_t w = 32;
   while (w < std::size_t(nx) && w < 128) w *= 2;
   while (w > 1 && w > ctx.device().max_work_group) w /= 2;
-  return w;
+  local[0] = w;
+  local[1] = 1;
+  local[2] = 1;
+  if (const char* e = std::getenv("SURFDIFF_GVF_LOCAL")) {
+    std::size_t a = 0, b = 0;
+    if (std::sscanf(e, "%zu,%zu", &a, &b) == 2 && a > 0 && b > 0 && (a * b & (a * b - 1)) == 0 &&
+        a * b <= ctx.device().max_work_group)
+      local[0] = a, local[1] = b;
+  }
 }
 
 }  // namespace
@@ -53,9 +65,10 @@ GvfRun gvf_on_device(const Context& ctx, const GvfGrid& grid, const GvfInput& in
   Buffer residual = ctx.buffer(sizeof(cl_uint));
   Kernel step = ctx.kernel("gvf.cl", "gvf_step");
   Kernel step_residual = ctx.kernel("gvf.cl", "gvf_step_residual");
-  const std::size_t width = stencil_width(ctx, grid.nx);
+  std::size_t local[3];
+  stencil_shape(ctx, grid.nx, local);
+  const std::size_t group = local[0] * local[1];
   const std::size_t n3[3] = {std::size_t(grid.nx), std::size_t(grid.ny), std::size_t(grid.nz)};
-  const std::size_t local[3] = {width, 1, 1};
   const bool early_stop = schedule.tolerance > 0.0f;
   const int every = schedule.check_every > 0 ? schedule.check_every : 1;
 
@@ -66,7 +79,7 @@ GvfRun gvf_on_device(const Context& ctx, const GvfGrid& grid, const GvfInput& in
       ctx.fill_zero(residual);
       step_residual.args(field, other, cl_int(grid.nx), cl_int(grid.ny), cl_int(grid.nz),
                          cl_float(schedule.dt));
-      check(clSetKernelArg(step_residual.get(), 6, width * sizeof(cl_float), nullptr),
+      check(clSetKernelArg(step_residual.get(), 6, group * sizeof(cl_float), nullptr),
             "clSetKernelArg(scratch)");
       step_residual.arg(7, residual);
       ctx.launch3d(step_residual, n3, local);

@@ -85,23 +85,24 @@ __kernel void gvf_init(__global const float* density_source, __global const ucha
 }
 
 // One Jacobi step of Eq. 5 at node (i, j, k); returns the new value. Neumann boundary: a
-// neighbour outside the lattice is the node itself (clamped index).
+// neighbour outside the lattice is the node itself (clamped index). Branch-free so that the
+// work-group loop vectorises: a border node (b = 1) gets the factor 0, i.e. exactly c.
 inline float4 gvf_update(__global const float4* v, int i, int j, int k, int nx, int ny, int nz,
                          float dt) {
   const size_t n = (size_t)i + (size_t)nx * ((size_t)j + (size_t)ny * (size_t)k);
   const float4 c = v[n];
-  if (c.w == 1.0f) return c;  // border node: v = F~, fixed
   const size_t sx = 1, sy = (size_t)nx, sz = (size_t)nx * (size_t)ny;
   const float4 xm = v[i > 0 ? n - sx : n], xp = v[i < nx - 1 ? n + sx : n];
   const float4 ym = v[j > 0 ? n - sy : n], yp = v[j < ny - 1 ? n + sy : n];
   const float4 zm = v[k > 0 ? n - sz : n], zp = v[k < nz - 1 ? n + sz : n];
   const float4 lap = xm + xp + ym + yp + zm + zp - 6.0f * c;
-  float4 out = c + dt * lap;
+  const float step = c.w == 1.0f ? 0.0f : dt;  // border node: v = F~, fixed
+  float4 out = c + step * lap;
   out.w = c.w;
   return out;
 }
 
-// Launched over (nx, ny, nz) with an explicit local size such as (128, 1, 1).
+// Launched over (nx, ny, nz) with an explicit local size such as (8, 8, 1).
 __kernel void gvf_step(__global const float4* v, __global float4* v_next, int nx, int ny, int nz,
                        float dt) {
   const int i = (int)get_global_id(0), j = (int)get_global_id(1), k = (int)get_global_id(2);
@@ -111,14 +112,14 @@ __kernel void gvf_step(__global const float4* v, __global float4* v_next, int nx
 }
 
 // gvf_step that also leaves max |v_next - v| (over this launch) in *residual, as the bits of
-// a non-negative float (their unsigned order is the float order). The local size along x
+// a non-negative float (their unsigned order is the float order). The work-group size (x·y)
 // must be a power of two and scratch must hold one float per work-item of a group.
 __kernel void gvf_step_residual(__global const float4* v, __global float4* v_next, int nx, int ny,
                                 int nz, float dt, __local float* scratch,
                                 __global uint* residual) {
   const int i = (int)get_global_id(0), j = (int)get_global_id(1), k = (int)get_global_id(2);
-  const int lid = (int)get_local_id(0);
-  const int lsize = (int)get_local_size(0);
+  const int lid = (int)(get_local_id(0) + get_local_size(0) * get_local_id(1));
+  const int lsize = (int)(get_local_size(0) * get_local_size(1));
   float change = 0.0f;
   if (i < nx && j < ny && k < nz) {
     const size_t n = (size_t)i + (size_t)nx * ((size_t)j + (size_t)ny * (size_t)k);
