@@ -8,6 +8,7 @@
 #include "apps/options.hpp"
 #include "graph/ensemble.hpp"
 #include "graph/ensemble_inputs.hpp"
+#include "graph/shard.hpp"
 #include "nodes/atomic_file.hpp"
 #include "nodes/error.hpp"
 #include "opencl/context.hpp"
@@ -17,7 +18,7 @@ namespace surfdiff::app {
 namespace {
 struct Args {
   std::vector<std::string> inputs;
-  std::string output, pairs = "all", topology, frames = "::", dot;
+  std::string output, pairs = "all", topology, frames = "::", dot, shard;
   int threads = 0;
   std::size_t max_in_flight = 0, member_cache = 0;
   double memory_mb = 2048;
@@ -60,6 +61,14 @@ int run_ensemble(Args& a) {
   o.progress = !a.quiet;
   if (a.threads < 0) throw InputError("--threads", "must be ≥ 0");
   if (!(a.memory_mb > 0)) throw InputError("--memory-budget", "must be > 0 MB");
+  if (!a.shard.empty()) {
+    // Shard K/N: only the pairs it owns (by global pair id), its own journal, no matrices
+    // (`surfdiff merge DIR` builds them from all shards' journals).
+    const ShardSpec spec = parse_shard(a.shard);
+    o.owns = shard_owner(spec, members.size(), o);
+    o.journal_file = shard_journal_name(spec);
+    o.write_outputs = false;
+  }
 
   auto ctx = opencl_context(a.options.surface.device);
   EnsembleGraph graph(std::move(members), o, a.output, ctx);
@@ -73,7 +82,11 @@ int run_ensemble(Args& a) {
               graph.members().size(), s.planned, s.computed, s.resumed, s.failed);
   std::printf("wall %.1f s, %.2f pairs/s, %d threads, at most %zu of %zu pairs in flight, peak RSS %.0f MB\n",
               s.wall_s, s.pairs_per_s, s.threads, s.peak_in_flight, s.max_in_flight, s.peak_rss_mb);
-  std::printf("wrote %s/{D_phi,D_sign,G,...}.csv, *_sym.csv, summary.json, journal.jsonl\n", a.output.c_str());
+  if (a.shard.empty())
+    std::printf("wrote %s/{D_phi,D_sign,G,...}.csv, *_sym.csv, summary.json, journal.jsonl\n", a.output.c_str());
+  else
+    std::printf("wrote %s/%s (shard %s; surfdiff merge %s builds the matrices)\n", a.output.c_str(),
+                shard_journal_name(parse_shard(a.shard)).c_str(), a.shard.c_str(), a.output.c_str());
   if (s.interrupted) {
     std::fprintf(stderr, "surfdiff: interrupted by signal %d after %zu pairs; resume with --resume\n",
                  Interrupter::last_signal(), s.computed);
@@ -99,6 +112,7 @@ Runner add_ensemble_command(CLI::App& app) {
   cmd->add_option("--topology", args->topology, "Topology PDB for trajectory inputs");
   cmd->add_option("--frames", args->frames, "Trajectory frames start:stop:step")->capture_default_str();
   cmd->add_option("--dot", args->dot, "Write the flow graph as Graphviz DOT");
+  cmd->add_option("--shard", args->shard, "Compute only shard K of N (K/N) into DIR/journal.shardK-of-N.jsonl");
   cmd->add_flag("-q,--quiet", args->quiet, "No progress output");
   add_pair_options(*cmd, args->options);
   return [args]() { return run_ensemble(*args); };

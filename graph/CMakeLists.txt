@@ -1,5 +1,7 @@
 # surfdiff_graph: chains of nodes (the pair comparison) and their scheduling on the TBB flow graph.
 file(GLOB SURFDIFF_GRAPH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+# The MPI driver is its own library (surfdiff_graph_mpi, below): the main binary needs no MPI.
+list(REMOVE_ITEM SURFDIFF_GRAPH_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/mpi_ensemble.cpp")
 add_library(surfdiff_graph SHARED ${SURFDIFF_GRAPH_SOURCES})
 add_library(surfdiff::graph ALIAS surfdiff_graph)
 target_include_directories(surfdiff_graph PUBLIC
@@ -9,3 +11,13 @@ set_target_properties(surfdiff_graph PROPERTIES EXPORT_NAME graph OUTPUT_NAME su
 file(GLOB SURFDIFF_GRAPH_HEADERS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.hpp")
 install(TARGETS surfdiff_graph EXPORT surfdiffTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES ${SURFDIFF_GRAPH_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/surfdiff/graph)
+
+# surfdiff_graph_mpi: the ensemble across MPI ranks (graph/mpi_ensemble.hpp), when MPI is found.
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  add_library(surfdiff_graph_mpi SHARED mpi_ensemble.cpp)
+  add_library(surfdiff::graph_mpi ALIAS surfdiff_graph_mpi)
+  target_link_libraries(surfdiff_graph_mpi PUBLIC surfdiff_graph PRIVATE MPI::MPI_CXX)
+  set_target_properties(surfdiff_graph_mpi PROPERTIES EXPORT_NAME graph_mpi OUTPUT_NAME surfdiff_graph_mpi)
+  install(TARGETS surfdiff_graph_mpi EXPORT surfdiffTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endif()

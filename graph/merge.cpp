@@ -1,0 +1,214 @@
+#include "graph/merge.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+
+#include "graph/matrix_output.hpp"
+#include "nodes/atomic_file.hpp"
+#include "nodes/error.hpp"
+
+namespace surfdiff {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+JournalContents read_journal(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot open the journal");
+  JournalContents j;
+  j.path = path;
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(path, "empty file, not a surfdiff journal");
+  try {
+    j.header = json::parse(line);
+  } catch (const std::exception&) {
+    throw InputError(path, "the first line is not a surfdiff journal header");
+  }
+  if (!j.header.is_object() || !j.header.contains("surfdiff_journal") || !j.header.contains("members") ||
+      !j.header.contains("parameters") || !j.header["members"].is_array())
+    throw InputError(path, "the first line is not a surfdiff journal header");
+  std::vector<std::string> lines;
+  while (std::getline(in, line))
+    if (!line.empty()) lines.push_back(line);
+  const bool ends_cleanly = [&] {
+    std::ifstream tail(path, std::ios::binary | std::ios::ate);
+    if (tail.tellg() <= 0) return true;
+    tail.seekg(-1, std::ios::end);
+    return tail.get() == '\n';
+  }();
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    try {
+      j.records.push_back(pair_record_from_json(json::parse(lines[i])));
+    } catch (const std::exception&) {
+      if (i + 1 == lines.size() && !ends_cleanly) break;  // torn by a kill: that pair is unfinished
+      throw InputError(path, "line " + std::to_string(i + 2) + " is not a pair record");
+    }
+  }
+  const std::size_t n = j.header["members"].size();
+  for (const PairRecord& r : j.records)
+    if (r.source >= n || r.target >= n)
+      throw InputError(path, "a record names member " + std::to_string(std::max(r.source, r.target)) + " of " +
+                                 std::to_string(n));
+  return j;
+}
+
+std::vector<std::string> find_shard_journals(const std::vector<std::string>& inputs) {
+  static const std::regex shard_name(R"(journal\.shard[0-9]+-of-[0-9]+\.jsonl)");
+  std::vector<std::string> out;
+  for (const std::string& in : inputs) {
+    std::error_code ec;
+    if (fs::is_directory(in, ec)) {
+      std::vector<std::string> found;
+      for (const auto& e : fs::directory_iterator(in, ec))
+        if (e.is_regular_file() && std::regex_match(e.path().filename().string(), shard_name))
+          found.push_back(e.path().string());
+      if (ec) throw InputError(in, "cannot list the directory (" + ec.message() + ")");
+      if (found.empty()) throw InputError(in, "no shard journals (journal.shardK-of-N.jsonl) in this directory");
+      std::sort(found.begin(), found.end());
+      out.insert(out.end(), found.begin(), found.end());
+    } else if (fs::is_regular_file(in, ec)) {
+      out.push_back(in);
+    } else {
+      throw InputError(in, "no such journal file or directory");
+    }
+  }
+  return out;
+}
+
+std::vector<PairTask> planned_pairs(const json& header) {
+  const json& p = header.at("parameters");
+  EnsembleOptions o;
+  const std::string sel = p.value("pairs", std::string("all"));
+  if (sel == "all") o.pairs = PairSelection::All;
+  else if (sel == "upper") o.pairs = PairSelection::Upper;
+  else if (sel == "against") o.pairs = PairSelection::Against, o.against = p.value("against", std::size_t(0));
+  else throw InputError("journal", "unknown pair selection '" + sel + "' in the header");
+  return plan_pairs(header.at("members").size(), o);
+}
+
+void write_ensemble_outputs(const std::string& dir, const json& header, const std::vector<PairRecord>& records,
+                            const json& extra) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(dir, "cannot create output directory (" + ec.message() + ")");
+  std::vector<std::string> labels, paths;
+  for (const json& m : header.at("members")) {
+    labels.push_back(m.at("label").get<std::string>());
+    paths.push_back(m.value("path", std::string()));
+  }
+  std::vector<PairRecord> sorted = records;
+  std::sort(sorted.begin(), sorted.end(), [](const PairRecord& a, const PairRecord& b) {
+    return a.source != b.source ? a.source < b.source : a.target < b.target;
+  });
+  write_matrices(dir, labels, sorted);
+  const std::size_t planned = planned_pairs(header).size();
+  std::size_t failed = 0;
+  json failures = json::array();
+  for (const PairRecord& r : sorted)
+    if (!r.ok) {
+      ++failed;
+      failures.push_back({{"source", labels[r.source]}, {"target", labels[r.target]}, {"error", r.error}});
+    }
+  json summary = {
+      {"members", labels},
+      {"paths", paths},
+      {"pairs", {{"planned", planned}, {"recorded", sorted.size()}, {"failed", failed},
+                 {"complete", sorted.size() >= planned}}},
+      {"failures", failures},
+      {"parameters", header.at("parameters")},
+      {"descriptors", PairRecord::descriptor_names()},
+  };
+  for (const auto& [k, v] : extra.items()) {
+    if (summary.contains(k) && summary[k].is_object() && v.is_object()) summary[k].update(v);
+    else summary[k] = v;
+  }
+  write_file_atomically(dir + "/summary.json", summary.dump(2) + "\n");
+}
+
+namespace {
+std::string pair_name(const json& header, const PairTask& t) {
+  const json& m = header.at("members");
+  return m[t.source].at("label").get<std::string>() + " -> " + m[t.target].at("label").get<std::string>();
+}
+std::string listed(const std::vector<std::string>& items, std::size_t cap) {
+  std::string s;
+  for (std::size_t i = 0; i < items.size() && i < cap; ++i) s += (i ? ", " : "") + items[i];
+  if (items.size() > cap) s += ", and " + std::to_string(items.size() - cap) + " more";
+  return s;
+}
+}  // namespace
+
+MergeSummary merge_shards(const std::vector<std::string>& inputs, const MergeOptions& o) {
+  if (inputs.empty()) throw InputError("merge", "no shard directories given");
+  MergeSummary sum;
+  sum.journals = find_shard_journals(inputs);
+  std::vector<JournalContents> journals;
+  for (const std::string& p : sum.journals) journals.push_back(read_journal(p));
+  const JournalContents& first = journals.front();
+  for (const JournalContents& j : journals) {
+    if (j.header.at("members") != first.header.at("members"))
+      throw InputError(j.path, "written for other members than " + first.path + "; cannot merge");
+    if (j.header.at("parameters") != first.header.at("parameters"))
+      throw InputError(j.path, "written with other parameters than " + first.path + "; cannot merge");
+  }
+  const json& header = first.header;
+  const std::size_t n = header.at("members").size();
+
+  // Which journals hold each pair.
+  std::map<std::pair<std::size_t, std::size_t>, std::vector<std::size_t>> holders;
+  std::vector<PairRecord> records;
+  for (std::size_t k = 0; k < journals.size(); ++k)
+    for (const PairRecord& r : journals[k].records) {
+      auto& h = holders[{r.source, r.target}];
+      if (h.empty()) records.push_back(r);
+      h.push_back(k);
+    }
+  const std::vector<PairTask> plan = planned_pairs(header);
+  std::vector<char> planned(n * n, 0);
+  std::vector<std::string> missing, duplicated, unplanned;
+  for (const PairTask& t : plan) {
+    planned[t.source * n + t.target] = 1;
+    if (!holders.count({t.source, t.target})) missing.push_back(pair_name(header, t));
+  }
+  for (const auto& [st, h] : holders) {
+    const PairTask t{st.first, st.second};
+    if (!planned[t.source * n + t.target]) unplanned.push_back(pair_name(header, t));
+    if (h.size() > 1) {
+      std::string where;
+      for (std::size_t k : h) where += (where.empty() ? "" : " and ") + fs::path(journals[k].path).filename().string();
+      duplicated.push_back(pair_name(header, t) + " (in " + where + ")");
+    }
+  }
+  if (!missing.empty())
+    throw InputError(inputs.front(), std::to_string(missing.size()) + " of " + std::to_string(plan.size()) +
+                                         " pairs missing from the shard journals: " + listed(missing, o.max_listed));
+  if (!duplicated.empty())
+    throw InputError(inputs.front(), std::to_string(duplicated.size()) + " pairs recorded more than once: " +
+                                         listed(duplicated, o.max_listed));
+  if (!unplanned.empty())
+    throw InputError(inputs.front(), std::to_string(unplanned.size()) + " recorded pairs are not in the plan: " +
+                                         listed(unplanned, o.max_listed));
+
+  sum.output = o.output;
+  if (sum.output.empty()) {
+    std::error_code ec;
+    sum.output = fs::is_directory(inputs.front(), ec) ? inputs.front() : fs::path(inputs.front()).parent_path().string();
+    if (sum.output.empty()) sum.output = ".";
+  }
+  json shards = json::array();
+  double t_sum = 0;
+  for (const JournalContents& j : journals) {
+    shards.push_back({{"journal", fs::path(j.path).filename().string()}, {"pairs", j.records.size()}});
+    for (const PairRecord& r : j.records) t_sum += r.t_sum;
+  }
+  sum.planned = plan.size();
+  sum.merged = records.size();
+  for (const PairRecord& r : records) sum.failed += !r.ok;
+  write_ensemble_outputs(sum.output, header, records, {{"merged_from", shards}, {"pair_time_s", t_sum / 1000.0}});
+  return sum;
+}
+
+}  // namespace surfdiff
