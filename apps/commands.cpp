@@ -23,7 +23,11 @@ void register_commands(CLI::App& app) {
   add(app, add_devices_command);
   add(app, add_surface_command);
   add(app, add_pair_command);
+  add(app, add_render_command);
+  add(app, add_plot_command);
+  add(app, add_view_command);
   add(app, add_ensemble_command);
+  add(app, add_merge_command);
 }
 
 int run_selected(CLI::App& app) {

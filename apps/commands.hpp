@@ -20,6 +20,10 @@ using Runner = std::function<int()>;
 Runner add_devices_command(CLI::App& app);
 Runner add_surface_command(CLI::App& app);
 Runner add_pair_command(CLI::App& app);
+Runner add_render_command(CLI::App& app);
+Runner add_plot_command(CLI::App& app);
+Runner add_view_command(CLI::App& app);
 Runner add_ensemble_command(CLI::App& app);
+Runner add_merge_command(CLI::App& app);
 
 }  // namespace surfdiff::app

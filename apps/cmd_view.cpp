@@ -1,0 +1,69 @@
+// surfdiff view DIR: the interactive viewer (GLFW + Dear ImGui) of a pair or an ensemble (SPEC §11).
+#include <cstdio>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+
+#include "apps/commands.hpp"
+#include "nodes/error.hpp"
+#include "render/comparative_view.hpp"
+#include "render/option_text.hpp"
+#include "render/viewer.hpp"
+
+namespace surfdiff::app {
+
+namespace {
+
+struct ViewArgs {
+  std::string dir, attribute = "auto", size = "1280x800", direction = "0,0,1", range, unmapped = "auto", open;
+  bool no_tubes = false;
+  render::ViewerOptions viewer;
+};
+
+int run_view(ViewArgs& a) {
+  using namespace render;
+  ViewerOptions& o = a.viewer;
+  const auto [w, h] = parse_size(a.size);
+  o.width = w, o.height = h;
+  o.direction = parse_direction(a.direction);
+  if (a.attribute != "auto") {
+    o.view.attribute = parse_attribute(a.attribute);
+    o.attribute_given = true;
+  }
+  if (!a.range.empty()) {
+    const auto [lo, hi] = parse_range(a.range);
+    o.view.colour_min = lo, o.view.colour_max = hi;
+  }
+  o.view.unmapped = parse_unmapped_style(a.unmapped);
+  o.style.show_tubes = !a.no_tubes;
+  if (!a.open.empty()) {
+    const auto [row, col] = parse_cell(a.open, "--open");
+    o.open_row = row, o.open_col = col;
+  }
+  if (o.frames < 0) throw InputError("--frames", "must be >= 0");
+  if (!o.screenshot.empty() && o.frames == 0) throw InputError("--screenshot", "needs --frames N (the frame to save)");
+  const int rc = run_viewer(a.dir, o);
+  if (!o.screenshot.empty()) std::printf("wrote %s\n", o.screenshot.c_str());
+  return rc;
+}
+
+}  // namespace
+
+Runner add_view_command(CLI::App& app) {
+  auto a = std::make_shared<ViewArgs>();
+  auto* cmd = app.add_subcommand("view", "Open the interactive viewer on a pair or ensemble directory (needs a display)");
+  cmd->add_option("dir", a->dir, "A 'surfdiff pair' output directory, or an ensemble directory with *.csv matrices")
+      ->required();
+  cmd->add_option("--attribute", a->attribute, "auto | d_phi | d_sign | g | phi_source | phi_target")->capture_default_str();
+  cmd->add_option("--size", a->size, "Window size WIDTHxHEIGHT")->capture_default_str();
+  cmd->add_option("--view", a->direction, "Initial direction from the centre to the eye, x,y,z")->capture_default_str();
+  cmd->add_option("--range", a->range, "Colour range LO,HI");
+  cmd->add_option("--unmapped", a->unmapped, "auto | hide | blue | show")->capture_default_str();
+  cmd->add_flag("--no-tubes", a->no_tubes, "Start with the backbones hidden");
+  cmd->add_option("--open", a->open, "Ensemble: open pair I,J (source row I, target column J, 0-based) as a click would");
+  cmd->add_option("--screenshot", a->viewer.screenshot, "Save the window as PNG after --frames frames, then exit");
+  cmd->add_option("--frames", a->viewer.frames, "Exit after this many frames (0: run until closed)")->capture_default_str();
+  return [a]() { return run_view(*a); };
+}
+
+}  // namespace surfdiff::app

@@ -1,0 +1,34 @@
+// The interactive window of `surfdiff view` (SPEC §11): GLFW + Dear ImGui.
+#pragma once
+
+// The interactive window of `surfdiff view` (SPEC §11): GLFW + Dear ImGui around the
+// comparative view (orbit, zoom, pan; attribute, colour and opacity thresholds, unmapped
+// triangles, tubes) and, for an ensemble directory, the matrix plot whose cells open pairs.
+
+#include <string>
+
+#include "render/comparative_view.hpp"  // for ComparativeViewOptions
+#include "render/matrix_plot.hpp"       // for MatrixPlotOptions
+#include "render/scene_renderer.hpp"    // for SceneStyle
+
+namespace surfdiff::render {
+
+struct ViewerOptions {
+  int width = 1280, height = 800;   // window size, pixels
+  ComparativeViewOptions view;
+  bool attribute_given = false;     // false: default_attribute() of the pair
+  SceneStyle style;
+  Vec3 direction{0, 0, 1};          // initial view direction (centre → eye)
+  MatrixPlotOptions plot;
+  int open_row = -1, open_col = -1;  // ensemble: open pair (source row, target column) at start, as a click would
+  std::string screenshot;           // PNG written after `frames` frames (the whole window)
+  int frames = 0;                   // > 0: exit after this many frames
+};
+
+// Opens the window on dir: a pair directory (result.json + mapped.ply), an ensemble directory
+// (*.csv, pairs under DIR/pairs/<i>_<j>/), or both. Returns 0 when the window was closed or the
+// frame count reached. Throws InputError(dir, ...) when dir holds neither, and
+// std::runtime_error when no display or OpenGL 3.3 context is available.
+int run_viewer(const std::string& dir, const ViewerOptions& options);
+
+}  // namespace surfdiff::render

@@ -1,0 +1,117 @@
+#include "render/viewer_ensemble.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <filesystem>
+
+#include <imgui.h>
+
+namespace surfdiff::render {
+
+namespace fs = std::filesystem;
+
+std::string ensemble_pair_dir(const std::string& dir, std::size_t i, std::size_t j) {
+  return (fs::path(dir) / "pairs" / (std::to_string(i) + "_" + std::to_string(j))).string();
+}
+
+std::vector<std::string> ensemble_matrix_files(const std::string& dir) {
+  std::vector<std::string> files;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.is_regular_file() && e.path().extension() == ".csv") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+EnsembleBrowser::EnsembleBrowser(const GlApi& gl, const std::string& dir, const MatrixPlotOptions& options)
+    : gl_(gl), dir_(dir), options_(options), files_(ensemble_matrix_files(dir)) {
+  for (const std::string& f : files_) {
+    try {
+      matrices_.emplace_back(read_matrix_csv(f));
+      errors_.emplace_back();
+    } catch (const std::exception& e) {
+      matrices_.emplace_back();
+      errors_.emplace_back(e.what());
+    }
+  }
+  gl_.GenTextures(1, &texture_);
+  if (!files_.empty()) select(0);
+}
+
+EnsembleBrowser::~EnsembleBrowser() { gl_.DeleteTextures(1, &texture_); }
+
+void EnsembleBrowser::select(int index) {
+  current_ = index;
+  plot_.reset();
+  const auto& m = matrices_[std::size_t(index)];
+  if (!m) return;
+  try {
+    plot_ = plot_matrix(*m, options_);
+  } catch (const std::exception& e) {
+    errors_[std::size_t(index)] = e.what();
+    return;
+  }
+  gl_.BindTexture(GL_TEXTURE_2D, texture_);
+  gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, plot_->image.width, plot_->image.height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                 plot_->image.pixels.data());
+  gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+}
+
+std::size_t EnsembleBrowser::members() const {
+  return current_ >= 0 && matrices_[std::size_t(current_)] ? matrices_[std::size_t(current_)]->size() : 0;
+}
+
+std::optional<std::string> EnsembleBrowser::pick(std::size_t i, std::size_t j) {
+  if (i >= members() || j >= members()) {
+    status_ = "no cell " + std::to_string(i) + "," + std::to_string(j) + " in a " + std::to_string(members()) +
+              "-member matrix";
+    return std::nullopt;
+  }
+  const DescriptorMatrix& m = *matrices_[std::size_t(current_)];
+  const std::string pair = ensemble_pair_dir(dir_, i, j);
+  if (fs::exists(fs::path(pair) / "result.json")) {
+    status_ = "opened " + m.labels[i] + " -> " + m.labels[j] + " (" + pair + ")";
+    return pair;
+  }
+  status_ = m.labels[i] + " -> " + m.labels[j] + " is not computed yet (" + pair + " does not exist)";
+  return std::nullopt;
+}
+
+std::optional<std::string> EnsembleBrowser::draw_window() {
+  std::optional<std::string> open;
+  if (files_.empty()) return open;
+  ImGui::SetNextWindowPos(ImVec2(10, 420), ImGuiCond_FirstUseEver);  // below the controls
+  ImGui::Begin("Ensemble matrix");
+  if (ImGui::BeginCombo("matrix", fs::path(files_[std::size_t(current_)]).filename().string().c_str())) {
+    for (int k = 0; k < int(files_.size()); ++k)
+      if (ImGui::Selectable(fs::path(files_[std::size_t(k)]).filename().string().c_str(), k == current_)) select(k);
+    ImGui::EndCombo();
+  }
+  bool changed = ImGui::Checkbox("cluster (average linkage)", &options_.cluster);
+  if (changed) select(current_);
+  const std::string& error = errors_[std::size_t(current_)];
+  if (!error.empty()) ImGui::TextWrapped("%s", error.c_str());
+  if (plot_) {
+    const ImVec2 size(float(plot_->image.width), float(plot_->image.height));
+    ImGui::Image(reinterpret_cast<ImTextureID>(static_cast<std::uintptr_t>(texture_)), size);
+    const ImVec2 origin = ImGui::GetItemRectMin();
+    const ImVec2 mouse = ImGui::GetMousePos();
+    std::size_t i = 0, j = 0;
+    const bool over = ImGui::IsItemHovered() &&
+                      plot_->layout.cell_at(int(mouse.x - origin.x), int(mouse.y - origin.y), &i, &j);
+    const DescriptorMatrix& m = *matrices_[std::size_t(current_)];
+    if (over) {
+      ImGui::BeginTooltip();
+      ImGui::Text("%s -> %s: %.4g", m.labels[i].c_str(), m.labels[j].c_str(), m.at(i, j));
+      ImGui::EndTooltip();
+    }
+    if (over && ImGui::IsItemClicked()) open = pick(i, j);
+  }
+  if (!status_.empty()) ImGui::TextWrapped("%s", status_.c_str());
+  ImGui::End();
+  return open;
+}
+
+}  // namespace surfdiff::render

@@ -1,0 +1,56 @@
+// The viewer's ensemble window: matrix plots whose cells open computed pairs.
+#pragma once
+
+// The ensemble part of the viewer: the matrix plots of an ensemble directory (DIR/*.csv) in a
+// window where clicking a cell opens that pair's 3D view from DIR/pairs/<i>_<j>/ when it exists.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "render/gl_api.hpp"       // for GlApi
+#include "render/matrix_csv.hpp"   // for DescriptorMatrix
+#include "render/matrix_plot.hpp"  // for MatrixPlot, MatrixPlotOptions
+
+namespace surfdiff::render {
+
+// The directory of the pair (source i, target j), 0-based member indices in the CSV's order:
+// DIR/pairs/<i>_<j>.
+std::string ensemble_pair_dir(const std::string& dir, std::size_t i, std::size_t j);
+
+// The *.csv files of dir, sorted by name; empty when there are none.
+std::vector<std::string> ensemble_matrix_files(const std::string& dir);
+
+class EnsembleBrowser {
+public:
+  // Reads every matrix of dir (a file that fails to read is listed with its error).
+  EnsembleBrowser(const GlApi& gl, const std::string& dir, const MatrixPlotOptions& options);
+  ~EnsembleBrowser();
+  EnsembleBrowser(const EnsembleBrowser&) = delete;
+  EnsembleBrowser& operator=(const EnsembleBrowser&) = delete;
+
+  bool empty() const { return files_.empty(); }
+  std::size_t members() const;  // of the matrix shown (0 when none could be read)
+  // What a click on cell (source i, target j) does: the pair directory when it holds a computed
+  // pair, else nothing; status() says which.
+  std::optional<std::string> pick(std::size_t i, std::size_t j);
+  const std::string& status() const { return status_; }
+  // Draws the ImGui window; returns the pair directory to open when a cell with a computed
+  // pair was clicked.
+  std::optional<std::string> draw_window();
+
+private:
+  void select(int index);
+
+  const GlApi& gl_;
+  std::string dir_;
+  MatrixPlotOptions options_;
+  std::vector<std::string> files_, errors_;
+  std::vector<std::optional<DescriptorMatrix>> matrices_;
+  int current_ = -1;
+  std::optional<MatrixPlot> plot_;
+  unsigned texture_ = 0;
+  std::string status_;
+};
+
+}  // namespace surfdiff::render
