@@ -238,7 +238,14 @@ ResidueMatch match_residues(const Structure& source, const Structure& target, co
       std::string seq_s, seq_t;
       for (int k : rs) seq_s += out.source[k].code;
       for (int k : rt) seq_t += out.target[k].code;
-      for (const auto& [i, j] : align_sequences(seq_s, seq_t, o).pairs) pairs.emplace_back(rs[i], rt[j]);
+      // Ties in the traceback depend on which sequence is first; aligning in one canonical
+      // order makes (S, T) and (T, S) pair the same residues, so their RMSDs agree.
+      if (seq_s <= seq_t) {
+        for (const auto& [i, j] : align_sequences(seq_s, seq_t, o).pairs) pairs.emplace_back(rs[i], rt[j]);
+      } else {
+        for (const auto& [j, i] : align_sequences(seq_t, seq_s, o).pairs) pairs.emplace_back(rs[i], rt[j]);
+        std::sort(pairs.begin(), pairs.end());
+      }
     }
     cp.matched = int(pairs.size());
     for (const auto& [i, j] : pairs)

@@ -341,3 +341,17 @@ TEST(SequenceAlignment, ScoresMatchBiopythonAndDeletionsAreFound) {
     }
   }
 }
+
+TEST(Alignment, SourceAndTargetSwappedGiveTheSameRmsd) {
+  // Homologues whose numbering differs are matched by sequence; swapping the roles must pair
+  // the same residues (zinc fingers 1zaa1/2drp1 once gave 3.23 vs 1.47 Å).
+  for (auto [a, b] : {std::pair{"zinc_fingers/1zaa1.pdb", "zinc_fingers/2drp1.pdb"},
+                      std::pair{"zinc_fingers/1ard.pdb", "zinc_fingers/5znf.pdb"},
+                      std::pair{"tim/3qsr.pdb", "tim/4rcx.pdb"}}) {
+    const Structure s = surfdiff::read_structures(surfdiff::test::data(a)).at(0);
+    const Structure t = surfdiff::read_structures(surfdiff::test::data(b)).at(0);
+    const Alignment st = align(s, t), ts = align(t, s);
+    EXPECT_EQ(st.matched_atoms, ts.matched_atoms) << a << " " << b;
+    EXPECT_NEAR(st.rmsd, ts.rmsd, 1e-4) << a << " " << b;
+  }
+}
