@@ -18,7 +18,7 @@ extern "C" void on_signal(int sig) {
 
 void Interrupter::install_signal_handlers(Interrupter* target) {
   g_target.store(target);
-  g_signal = 0;
+  if (target) g_signal = 0;  // restoring the defaults keeps last_signal() for the caller
   struct sigaction sa {};
   sa.sa_handler = target ? on_signal : SIG_DFL;
   sigemptyset(&sa.sa_mask);

@@ -142,8 +142,12 @@ void check_header(const Header& h, const std::string& where) {
                                     " has an off-diagonal entry (only axis-aligned maps are supported)");
     if (!(d > 0)) throw InputError(where, "non-positive delta on axis " + std::string(1, "xyz"[a]));
   }
+  // The product in double first: counts near 2^63 would overflow a long long (found by fuzz_dx).
+  const double nodes = double(h.counts[0]) * double(h.counts[1]) * double(h.counts[2]);
+  if (nodes > double(1LL << 31))
+    throw InputError(where, "map too large (" + std::to_string(h.counts[0]) + "·" + std::to_string(h.counts[1]) + "·" +
+                                std::to_string(h.counts[2]) + " nodes, at most 2^31)");
   const long long n = h.counts[0] * h.counts[1] * h.counts[2];
-  if (n > (1LL << 31)) throw InputError(where, "map too large (" + std::to_string(n) + " nodes)");
   if (!h.data_follows) throw InputError(where, "truncated file: no 'object 3 class array ... data follows'");
   if (h.items != n)
     throw InputError(where, "wrong counts: items " + std::to_string(h.items) + " but counts give " +

@@ -1,0 +1,451 @@
+// Bad input and faults (docs/robustness.md): the rows no other test covers, and the fuzz regressions.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/mount.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "nodes/dcd.hpp"
+#include "nodes/error.hpp"
+#include "nodes/opendx.hpp"
+#include "nodes/structure.hpp"
+#include "nodes/trajectory.hpp"
+#include "nodes/xtc.hpp"
+#include "test_support.hpp"
+
+using namespace surfdiff;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+std::string join(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const std::string& l : lines) s += l + "\n";
+  return s;
+}
+bool is_atom_line(const std::string& l) { return l.rfind("ATOM", 0) == 0 || l.rfind("HETATM", 0) == 0; }
+
+test::CommandResult cli(std::vector<std::string> args) {
+  args.insert(args.begin(), test::surfdiff_binary());
+  return test::run(args);
+}
+
+// The contract for bad input on the command line: exit status ≠ 0, not a signal, one line
+// "surfdiff: error: <where>: <problem>" that names `where` and contains `problem`.
+void expect_clean_failure(const test::CommandResult& r, const std::string& where, const std::string& problem,
+                          const std::string& what) {
+  EXPECT_NE(r.exit_code, 0) << what << ": " << r.out;
+  EXPECT_LT(r.exit_code, 128) << what << " died of a signal: " << r.out;
+  EXPECT_EQ(r.out.rfind("surfdiff: error: ", 0), 0u) << what << ": " << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << what << ": " << r.out;
+  EXPECT_NE(r.out.find(where), std::string::npos) << what << ": " << r.out;
+  EXPECT_NE(r.out.find(problem), std::string::npos) << what << ": " << r.out;
+}
+
+// Files in dir (recursively), temporaries included: what a failed run left behind.
+std::vector<std::string> files_in(const std::string& dir) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return out;
+  for (const auto& e : fs::recursive_directory_iterator(dir, ec))
+    if (e.is_regular_file()) out.push_back(e.path().string());
+  return out;
+}
+
+std::string expect_input_error(const std::function<void()>& f, const std::string& where, const std::string& problem) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where(), where) << e.what();
+    EXPECT_NE(std::string(e.what()).find(problem), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not an InputError: " << e.what();
+    return {};
+  }
+  ADD_FAILURE() << "no error for " << where;
+  return {};
+}
+
+const std::vector<std::string> kFast = {"--spacing", "1.5"};
+
+}  // namespace
+
+// Root reads files whatever their mode, so "unreadable" is shown with a file whose read()
+// fails (/proc/self/mem at offset 0 gives EIO) and, for other users, with mode 000.
+TEST(Robustness, UnreadableInputPaths) {
+  const std::string dir = test::scratch_dir("rob_unreadable");
+  const std::string out = dir + "/out.ply";
+  expect_clean_failure(cli({"surface", "/proc/self/mem", "-o", out}), "/proc/self/mem", "cannot be read", "proc mem");
+  // A path through a regular file.
+  const std::string through = test::data("zinc_fingers/1znf.pdb") + "/x.pdb";
+  expect_clean_failure(cli({"surface", through, "-o", out}), through, "no such file", "through a file");
+  if (geteuid() != 0) {
+    test::write_file(dir + "/locked.pdb", test::read_file(test::data("zinc_fingers/1znf.pdb")));
+    chmod((dir + "/locked.pdb").c_str(), 0);
+    expect_clean_failure(cli({"surface", dir + "/locked.pdb", "-o", out}), "locked.pdb", "cannot be read", "mode 000");
+  }
+  EXPECT_TRUE(files_in(dir).empty() || geteuid() != 0);
+}
+
+// A download cut short: the last record is incomplete. What is there must not be read as if
+// it were whole, and the message says where the file ends.
+TEST(Robustness, TruncatedStructureFiles) {
+  const std::string dir = test::scratch_dir("rob_truncated");
+  // PDB: cut inside the coordinates of an ATOM record, in the middle of the file.
+  const std::string pdb = test::read_file(test::data("zinc_fingers/1znf.pdb"));
+  const std::size_t atom = pdb.find("\nATOM", pdb.size() / 2);
+  ASSERT_NE(atom, std::string::npos);
+  test::write_file(dir + "/cut.pdb", pdb.substr(0, atom + 1 + 40));
+  expect_input_error([&] { read_structures(dir + "/cut.pdb"); }, dir + "/cut.pdb", "truncated");
+
+  // mmCIF (written by python gemmi from the same PDB): cut in the middle of an _atom_site row.
+  const std::string cif = dir + "/whole.cif";
+  ASSERT_EQ(test::run({test::python3(), std::string(SURFDIFF_SOURCE_DIR) + "/tests/reference/write_mmcif.py",
+                       test::data("zinc_fingers/1znf.pdb"), cif})
+                .exit_code,
+            0);
+  // python gemmi writes the _atom_site loop last, its rows without group_PDB: cut halfway
+  // through the rows, 30 characters into a row, so that the loop's value count breaks.
+  const std::string text = test::read_file(cif);
+  const std::size_t header = text.rfind("\n_atom_site.");
+  ASSERT_NE(header, std::string::npos);
+  const std::size_t rows = text.find('\n', header + 1) + 1;
+  const std::size_t row = text.find('\n', rows + (text.size() - rows) / 2);
+  ASSERT_NE(row, std::string::npos);
+  ASSERT_GT(text.find('\n', row + 1), row + 1 + 30) << "rows shorter than the cut";
+  test::write_file(dir + "/cut.cif", text.substr(0, row + 1 + 30));
+  expect_input_error([&] { read_structures(dir + "/cut.cif"); }, dir + "/cut.cif", "Wrong number of values in the loop");
+
+  // PQR: the last line loses its charge and radius.
+  const std::string pqr = test::read_file(test::data("pqr_electrostatics/2LZT-ASH66.pqr"));
+  const std::size_t line = pqr.find("\nATOM", pqr.size() / 2);
+  test::write_file(dir + "/cut.pqr", pqr.substr(0, line + 1 + 50));
+  expect_input_error([&] { read_structures(dir + "/cut.pqr"); }, dir + "/cut.pqr", "fields");
+
+  // The same through the command line: one line, nothing written.
+  const std::string out = dir + "/out.ply";
+  const std::map<std::string, std::string> problem = {
+      {"cut.pdb", "truncated ATOM record"}, {"cut.cif", "Wrong number of values"}, {"cut.pqr", "fields"}};
+  for (const auto& [name, what] : problem)
+    expect_clean_failure(cli({"surface", dir + "/" + name, "-o", out}), dir + "/" + name, what, name);
+  EXPECT_FALSE(test::file_exists(out));
+}
+
+// Coordinates far apart ask for a lattice beyond --max-voxels: refused before anything is
+// allocated, with the estimate in MB and the flag that raises the budget. A coordinate beyond
+// 1e5 Å (1e30 in a PQR) is refused by the reader itself.
+TEST(Robustness, HugeCoordinatesAreRefusedBeforeAllocating) {
+  const std::string dir = test::scratch_dir("rob_huge");
+  std::vector<std::string> pdb = lines_of(test::read_file(test::data("zinc_fingers/1znf.pdb")));
+  for (std::string& l : pdb)
+    if (is_atom_line(l)) { l.replace(30, 24, "9999.9999999.9999999.999"); break; }
+  test::write_file(dir + "/far.pdb", join(pdb));
+  test::write_file(dir + "/huge.pqr",
+                   "ATOM      1  N   LYS     1       1e30   4.770  13.995 -0.3200 2.0000\n"
+                   "ATOM      2  CA  LYS     1       2.967   4.770  13.995  0.1000 2.0000\n");
+  struct Case {
+    std::string name, where, problem;
+  };
+  for (const Case& c : {Case{"far.pdb", "--max-voxels", "MB"}, Case{"huge.pqr", dir + "/huge.pqr", "beyond 1e5 A"}}) {
+    const std::string out = dir + "/" + c.name + ".ply";
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = cli({"surface", dir + "/" + c.name, "-o", out});
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    expect_clean_failure(r, c.where, c.problem, c.name);
+    EXPECT_LT(seconds, 20.0) << c.name;  // refused up front, not after filling memory
+    EXPECT_FALSE(test::file_exists(out));
+  }
+  // far.pdb's message: the count, the dimensions, the estimate and both ways out.
+  const auto far = cli({"surface", dir + "/far.pdb", "-o", dir + "/far.ply", "--spacing", "1.0"});
+  EXPECT_NE(far.out.find("the lattice would have "), std::string::npos) << far.out;
+  EXPECT_NE(far.out.find("raise --max-voxels or use a coarser --spacing"), std::string::npos) << far.out;
+}
+
+// A pair whose members lie far apart (--no-align keeps them there). The pair lattice covers
+// both: beyond --max-voxels it is refused before the pair's fields are allocated; within the
+// budget the pair is computed and, as documented, nothing maps: 100 % unmapped, exit 0.
+TEST(Robustness, PairFarApartIsRefusedOrEntirelyUnmapped) {
+  const std::string dir = test::scratch_dir("rob_far_pair");
+  const std::string target = test::data("zinc_fingers/1znf.pdb");
+  auto moved_by = [&](double dx, const std::string& path) {
+    std::vector<std::string> moved = lines_of(test::read_file(target));
+    for (std::string& l : moved)
+      if (is_atom_line(l) && l.size() >= 54) {
+        char buf[16];
+        std::snprintf(buf, sizeof buf, "%8.3f", std::stod(l.substr(30, 8)) + dx);
+        l.replace(30, 8, buf);
+      }
+    test::write_file(path, join(moved));
+  };
+  // 5000 Å apart at 1 Å: about 9.8 M voxels, over a budget of 2 M.
+  moved_by(5000.0, dir + "/far.pdb");
+  auto r = cli({"pair", dir + "/far.pdb", target, "-o", dir + "/refused", "--no-align", "--spacing", "1.0",
+                "--potential", "none", "--max-voxels", "2000000"});
+  expect_clean_failure(r, "--max-voxels", "MB", "pair far apart");
+  EXPECT_NE(r.out.find("the pair lattice of"), std::string::npos) << r.out;
+  EXPECT_TRUE(files_in(dir + "/refused").empty());
+
+  // 100 Å apart: within the budget; the GVF does not reach across the gap, no triangle maps.
+  moved_by(100.0, dir + "/apart.pdb");
+  r = cli({"pair", dir + "/apart.pdb", target, "-o", dir + "/apart", "--no-align", "--spacing", "1.0", "--potential",
+           "none"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("(100.00 % of"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(test::read_file(dir + "/apart/result.json"));
+  const auto& d = j["descriptors"];
+  EXPECT_EQ(d["unmapped_fraction"].get<double>(), 1.0) << d.dump();
+  EXPECT_EQ(d["mapped_area"].get<double>(), 0.0) << d.dump();
+  EXPECT_GT(d["total_area"].get<double>(), 0.0) << d.dump();
+}
+
+// Degenerate structures: duplicated atom records, one atom, chains that do not align.
+TEST(Robustness, DuplicateAtomsOneAtomAndChainsThatDoNotAlign) {
+  const std::string dir = test::scratch_dir("rob_degenerate");
+  // Every ATOM record twice (a file concatenated onto itself without MODEL records).
+  std::vector<std::string> dup;
+  for (const std::string& l : lines_of(test::read_file(test::data("zinc_fingers/1znf.pdb"))))
+    if (is_atom_line(l)) dup.push_back(l), dup.push_back(l);
+  test::write_file(dir + "/dup.pdb", join(dup));
+  expect_clean_failure(cli({"surface", dir + "/dup.pdb", "-o", dir + "/dup.ply"}), "dup.pdb", "appears twice", "dup");
+  EXPECT_FALSE(test::file_exists(dir + "/dup.ply"));
+
+  // One atom: its surface is a sphere; a pair of one-atom structures cannot be aligned.
+  test::write_file(dir + "/one.pdb", "ATOM      1  CA  GLY A   1       1.000   2.000   3.000  1.00  0.00           C\nEND\n");
+  auto r = cli({"surface", dir + "/one.pdb", "-o", dir + "/one.ply", "--spacing", "0.5"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("genus 0"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("components 1"), std::string::npos) << r.out;
+  r = cli({"pair", dir + "/one.pdb", dir + "/one.pdb", "-o", dir + "/one_pair", "--spacing", "0.5"});
+  expect_clean_failure(r, "one.pdb", "matched", "one-atom pair");
+  EXPECT_TRUE(files_in(dir + "/one_pair").empty());
+
+  // Chains that do not align: the chain selected is in the source but not in the target.
+  r = cli({"pair", test::data("calb/1tca.pdb"), test::data("calb/1tca_md_frame2050.pdb"), "-o", dir + "/chains",
+           "--chains", "A", "--spacing", "2.0"});
+  expect_clean_failure(r, "1tca_md_frame2050.pdb", "chain 'A' is not in the file", "chains");
+  EXPECT_TRUE(files_in(dir + "/chains").empty());
+}
+
+// Out-of-range and malformed options: refused before any input is read, naming the option.
+TEST(Robustness, ParametersOutOfRangeNameTheOption) {
+  const std::string dir = test::scratch_dir("rob_params");
+  const std::string s = test::data("zinc_fingers/1znf.pdb"), t = test::data("zinc_fingers/1zaa1.pdb");
+  struct Case {
+    std::vector<std::string> args;
+    std::string option;
+  };
+  const std::vector<Case> pair_cases = {
+      {{"--gvf-dt", "0.5"}, "--gvf-dt"},          {{"--gvf-iterations", "-1"}, "--gvf-iterations"},
+      {{"--map-step", "0"}, "--map-step"},        {{"--map-iterations", "-1"}, "--map-iterations"},
+      {{"--refine-levels", "-1"}, "--refine-levels"}, {{"--refine-edge", "0"}, "--refine-edge"},
+      {{"--cutoff", "0"}, "--cutoff"},            {{"--radius-scale", "-1"}, "--radius-scale"},
+      {{"--align-atoms", "sidechains"}, "--align-atoms"}, {{"--spacing", "nan"}, "--spacing"},
+      {{"--iso", "1e400"}, "--iso"},              {{"--spacing", "abc"}, "--spacing"},  // CLI11's own parse error
+  };
+  for (const Case& c : pair_cases) {
+    std::vector<std::string> argv = {"pair", s, t, "-o", dir + "/out"};
+    argv.insert(argv.end(), c.args.begin(), c.args.end());
+    expect_clean_failure(cli(argv), c.option, "", c.option);
+  }
+  const std::vector<Case> ensemble_cases = {
+      {{"--threads", "-1"}, "--threads"},
+      {{"--memory-budget", "0"}, "--memory-budget"},
+      {{"--frames", "5:2", "--topology", test::data("adk/adk_closed.pdb")}, "--frames"},
+      {{"--frames", "a:b", "--topology", test::data("adk/adk_closed.pdb")}, "--frames"},
+      {{"--pairs", "some"}, "--pairs"},
+  };
+  for (const Case& c : ensemble_cases) {
+    std::vector<std::string> argv = {"ensemble", test::data("adk/adk_dims.dcd"), "-o", dir + "/ens", "--quiet"};
+    if (c.option != "--frames") argv = {"ensemble", s, t, "-o", dir + "/ens", "--quiet"};
+    argv.insert(argv.end(), c.args.begin(), c.args.end());
+    expect_clean_failure(cli(argv), c.option, "", c.option);
+  }
+  EXPECT_TRUE(files_in(dir).empty());
+}
+
+// A full and a read-only output file system (tmpfs mounts; needs root, as CI runs).
+TEST(Robustness, FullOrReadOnlyOutputDirectoryLeavesNothing) {
+  const std::string base = test::scratch_dir("rob_full");
+  const std::string full = base + "/full", ro = base + "/ro";
+  fs::create_directories(full);
+  fs::create_directories(ro);
+  if (mount("tmpfs", full.c_str(), "tmpfs", 0, "size=64k") != 0)
+    GTEST_SKIP() << "cannot mount a tmpfs here (needs root): " << std::strerror(errno);
+  ASSERT_EQ(mount("tmpfs", ro.c_str(), "tmpfs", MS_RDONLY, "size=64k"), 0) << std::strerror(errno);
+  struct Unmount {
+    std::string a, b;
+    ~Unmount() { umount(a.c_str()), umount(b.c_str()); }
+  } unmount{full, ro};
+
+  const std::string protein = test::data("calb/1tca.pdb");
+  // surface: the PLY (≈ 1 MB at 1 Å) does not fit in 64 KiB.
+  auto r = cli({"surface", protein, "-o", full + "/s.ply", "--spacing", "1.0"});
+  expect_clean_failure(r, full + "/s.ply", "writing failed", "surface full");
+  r = cli({"surface", protein, "-o", ro + "/s.ply", "--spacing", "2.0"});
+  expect_clean_failure(r, ro + "/s.ply", "Read-only file system", "surface read-only");
+  // pair: mapped.ply fails; result.json must not appear without it.
+  const std::string s = test::data("zinc_fingers/1znf.pdb"), t = test::data("zinc_fingers/1zaa1.pdb");
+  r = cli({"pair", s, t, "-o", full + "/pair", "--spacing", "1.0", "--potential", "none"});
+  expect_clean_failure(r, "mapped.ply", "writing failed", "pair full");
+  r = cli({"pair", s, t, "-o", ro + "/pair", "--spacing", "1.5", "--potential", "none"});
+  expect_clean_failure(r, ro + "/pair", "Read-only file system", "pair read-only");
+  // ensemble into a read-only directory: refused before any pair is computed.
+  r = cli({"ensemble", s, t, "-o", ro + "/ens", "--spacing", "1.5", "--quiet"});
+  expect_clean_failure(r, ro + "/ens", "Read-only file system", "ensemble read-only");
+  for (const std::string& f : files_in(full)) ADD_FAILURE() << "left behind: " << f;
+  for (const std::string& f : files_in(ro)) ADD_FAILURE() << "left behind: " << f;
+}
+
+// SIGTERM in the middle of an ensemble: the pairs in flight finish, the journal is written,
+// the exit status is 128 + SIGTERM; --resume then finishes with the matrices of a run that was
+// never interrupted. (SIGKILL + --resume: test_ensemble.)
+TEST(Robustness, SigtermDuringEnsembleThenResumeIsIdentical) {
+  const std::string base = test::scratch_dir("rob_sigterm");
+  const std::vector<std::string> names = {"1ard", "1bboN", "1paa", "1sp1", "1sp2", "1znf", "3znf", "5znf"};
+  std::string list;
+  for (const std::string& n : names) list += test::data("zinc_fingers/" + n + ".pdb") + "\n";
+  test::write_file(base + "/members.txt", list);
+  const std::size_t pairs = names.size() * names.size();
+  const std::vector<std::string> common = {"--spacing", "1.5", "--quiet", "--threads", "2"};
+  auto ensemble = [&](const std::string& out, bool resume) {
+    std::vector<std::string> argv = {test::surfdiff_binary(), "ensemble", base + "/members.txt", "-o", out};
+    argv.insert(argv.end(), common.begin(), common.end());
+    if (resume) argv.push_back("--resume");
+    return argv;
+  };
+  const std::string whole = base + "/whole", cut = base + "/cut";
+  ASSERT_EQ(test::run(ensemble(whole, false)).exit_code, 0);
+
+  std::vector<std::string> argv = ensemble(cut, false);
+  int pipefd[2];
+  ASSERT_EQ(pipe(pipefd), 0);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> args;
+    for (auto& a : argv) args.push_back(a.data());
+    args.push_back(nullptr);
+    dup2(pipefd[1], 1), dup2(pipefd[1], 2);
+    close(pipefd[0]), close(pipefd[1]);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  close(pipefd[1]);
+  std::size_t lines = 0;
+  for (int wait = 0; wait < 12000 && lines < 1 + pairs / 3; ++wait) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    const std::string j = test::read_file(cut + "/journal.jsonl");
+    lines = std::size_t(std::count(j.begin(), j.end(), '\n'));
+  }
+  ASSERT_GT(lines, 1u) << "no pair finished in time";
+  kill(pid, SIGTERM);
+  std::string out;
+  char buf[4096];
+  for (ssize_t n; (n = read(pipefd[0], buf, sizeof buf)) > 0;) out.append(buf, std::size_t(n));
+  close(pipefd[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by the signal instead of stopping cleanly: " << out;
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << out;
+  EXPECT_NE(out.find("interrupted by signal 15"), std::string::npos) << out;
+  EXPECT_NE(out.find("--resume"), std::string::npos) << out;
+
+  // The journal is whole: a header, then one complete JSON record a line, no pair twice.
+  const std::string journal = test::read_file(cut + "/journal.jsonl");
+  ASSERT_FALSE(journal.empty());
+  EXPECT_EQ(journal.back(), '\n');
+  std::vector<std::string> records = lines_of(journal);
+  ASSERT_GE(records.size(), lines);
+  const std::size_t done = records.size() - 1;
+  EXPECT_LT(done, pairs);
+  std::set<std::pair<int, int>> seen;
+  for (std::size_t i = 1; i < records.size(); ++i) {
+    const auto j = nlohmann::json::parse(records[i]);  // throws (fails the test) on a torn line
+    EXPECT_TRUE(seen.insert({j["source"].get<int>(), j["target"].get<int>()}).second) << records[i];
+  }
+  const auto interrupted = nlohmann::json::parse(test::read_file(cut + "/summary.json"));
+  EXPECT_TRUE(interrupted["interrupted"].get<bool>());
+
+  const auto r = test::run(ensemble(cut, true));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto s = nlohmann::json::parse(test::read_file(cut + "/summary.json"));
+  EXPECT_EQ(s["pairs"]["resumed"].get<std::size_t>(), done);
+  EXPECT_EQ(s["pairs"]["computed"].get<std::size_t>(), pairs - done);
+  for (const char* name : {"G.csv", "G_all.csv", "RMSD.csv", "unmapped_fraction.csv", "G_sym.csv"})
+    EXPECT_EQ(test::read_file(whole + "/" + name), test::read_file(cut + "/" + name)) << name;
+}
+
+// Every input the fuzzers found a crash with (tests/regressions/<target>/) is read again the
+// way its fuzz target reads it: it must give an InputError or a valid result, never a crash.
+TEST(Robustness, FuzzRegressionsStayFixed) {
+  const fs::path root = fs::path(SURFDIFF_SOURCE_DIR) / "tests" / "regressions";
+  ASSERT_TRUE(fs::is_directory(root)) << root;
+  const std::string dir = test::scratch_dir("rob_regressions");
+  std::size_t replayed = 0;
+  for (const auto& target : fs::directory_iterator(root)) {
+    if (!target.is_directory()) continue;
+    const std::string name = target.path().filename().string();
+    for (const auto& input : fs::directory_iterator(target.path())) {
+      const std::string bytes = test::read_file(input.path().string());
+      SCOPED_TRACE(input.path().string());
+      ++replayed;
+      const auto clean = [&](const std::function<void()>& f) {
+        try {
+          f();
+        } catch (const InputError& e) {
+          EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+        } catch (const std::exception& e) {
+          ADD_FAILURE() << "not an InputError: " << e.what();
+        }
+      };
+      if (name == "dx") {
+        clean([&] { parse_opendx(bytes, input.path().string()); });
+        continue;
+      }
+      const std::map<std::string, std::string> ext = {{"pdb", ".pdb"}, {"mmcif", ".cif"}, {"pqr", ".pqr"},
+                                                      {"dcd", ".dcd"}, {"xtc", ".xtc"}};
+      ASSERT_TRUE(ext.count(name)) << "unknown regression folder " << name;
+      const std::string path = dir + "/input" + ext.at(name);
+      test::write_file(path, bytes);
+      if (name == "dcd" || name == "xtc") {
+        clean([&] {
+          std::unique_ptr<DcdFile> d;
+          std::unique_ptr<XtcFile> x;
+          std::size_t frames = 0;
+          if (name == "dcd") d = std::make_unique<DcdFile>(path), frames = d->frames();
+          else x = std::make_unique<XtcFile>(path), frames = x->frames();
+          for (std::size_t f = 0; f <= std::min<std::size_t>(frames, 64); ++f)
+            clean([&] { d ? (void)d->read_frame(f) : (void)x->read_frame(f); });
+        });
+        clean([&] { read_trajectory(path, FrameSelection{0, -1, 3}); });
+      } else {
+        clean([&] { read_structures(path); });
+      }
+    }
+  }
+  std::printf("replayed %zu fuzz regression inputs\n", replayed);
+  EXPECT_GT(replayed, 0u);
+}
