@@ -2,7 +2,7 @@ file(GLOB SURFDIFF_APP_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.
 list(REMOVE_ITEM SURFDIFF_APP_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/surfdiff_mpi.cpp")
 add_executable(surfdiff ${SURFDIFF_APP_SOURCES})
 target_include_directories(surfdiff PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(surfdiff PRIVATE surfdiff_graph surfdiff_render CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(surfdiff PRIVATE surfdiff_graph surfdiff_graph_view surfdiff_render CLI11::CLI11 nlohmann_json::nlohmann_json)
 install(TARGETS surfdiff RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # surfdiff-mpi: the ensemble across MPI ranks (mpirun -np K surfdiff-mpi ...), when MPI is found.

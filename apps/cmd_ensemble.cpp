@@ -1,6 +1,8 @@
 // surfdiff ensemble INPUTS... -o DIR: all-pairs matrices over an ensemble, on the flow graph.
 #include <cstdio>
+#include <exception>
 #include <memory>
+#include <thread>
 
 #include <CLI/CLI.hpp>
 
@@ -9,9 +11,11 @@
 #include "graph/ensemble.hpp"
 #include "graph/ensemble_inputs.hpp"
 #include "graph/shard.hpp"
+#include "graph/viewer_node.hpp"
 #include "nodes/atomic_file.hpp"
 #include "nodes/error.hpp"
 #include "opencl/context.hpp"
+#include "render/viewer.hpp"
 
 namespace surfdiff::app {
 
@@ -23,6 +27,9 @@ struct Args {
   std::size_t max_in_flight = 0, member_cache = 0;
   double memory_mb = 2048;
   bool resume = false, save_pairs = false, quiet = false;
+  bool view = false;            // --view: the live viewer window while the ensemble runs
+  std::string view_screenshot;  // --screenshot F: PNG of the window after --view-frames frames
+  int view_frames = 0;          // --view-frames N: close the window after N frames, run on
   PairCommandOptions options;
 };
 
@@ -40,6 +47,48 @@ void parse_pairs(const std::string& text, const std::vector<Structure>& members,
     throw InputError("--pairs", "against=" + who + ": no member has that label, path or index");
   }
   throw InputError("--pairs", "expected all, upper or against=MEMBER (got '" + text + "')");
+}
+
+// --view: the ensemble on a background thread, the live viewer (graph/viewer_node.hpp) on this
+// one. Closing the window early interrupts the ensemble (pairs in flight finish); with
+// --view-frames the window goes after N frames and the ensemble runs to its end.
+EnsembleSummary run_with_viewer(EnsembleGraph& graph, const Args& a, const std::shared_ptr<ocl::Context>& ctx,
+                                Interrupter& interrupter, bool& window_closed) {
+  auto live = make_live_matrix(graph.members());
+  std::unique_ptr<ViewerNode> node = make_viewer_node(graph.graph(), live);
+  tbb::flow::make_edge(graph.finished(), *node);
+  render::ViewerOptions vo;
+  vo.live = live;
+  vo.frames = a.view_frames;
+  vo.screenshot = a.view_screenshot;
+  const std::string dir = a.output;
+  std::shared_ptr<ocl::Context> click_ctx = ctx ? ctx->fork() : nullptr;  // its own queue
+  vo.compute_pair = [dir, click_ctx](std::size_t i, std::size_t j) {
+    return compute_ensemble_pair(dir, i, j, click_ctx.get());
+  };
+  EnsembleSummary s;
+  std::exception_ptr failure;
+  std::thread worker([&] {
+    try {
+      s = graph.run(&interrupter);
+      live->finish(s.interrupted ? "interrupted" : "finished: " + std::to_string(s.computed) + " pairs computed");
+    } catch (...) {
+      failure = std::current_exception();
+      live->finish("failed");
+    }
+  });
+  try {
+    render::run_viewer(dir, vo, &window_closed);
+    if (window_closed && !live->finished()) interrupter.interrupt();
+  } catch (...) {
+    interrupter.interrupt();
+    worker.join();
+    throw;
+  }
+  if (!vo.screenshot.empty()) std::printf("wrote %s\n", vo.screenshot.c_str());
+  worker.join();
+  if (failure) std::rethrow_exception(failure);
+  return s;
 }
 
 int run_ensemble(Args& a) {
@@ -61,6 +110,12 @@ int run_ensemble(Args& a) {
   o.progress = !a.quiet;
   if (a.threads < 0) throw InputError("--threads", "must be ≥ 0");
   if (!(a.memory_mb > 0)) throw InputError("--memory-budget", "must be > 0 MB");
+  if (a.view && !a.shard.empty()) throw InputError("--view", "cannot be combined with --shard");
+  if (a.view_frames < 0) throw InputError("--view-frames", "must be >= 0");
+  if ((a.view_frames > 0 || !a.view_screenshot.empty()) && !a.view)
+    throw InputError(a.view_frames > 0 ? "--view-frames" : "--screenshot", "needs --view");
+  if (!a.view_screenshot.empty() && a.view_frames == 0)
+    throw InputError("--screenshot", "needs --view-frames N (the frame to save)");
   if (!a.shard.empty()) {
     // Shard K/N: only the pairs it owns (by global pair id), its own journal, no matrices
     // (`surfdiff merge DIR` builds them from all shards' journals).
@@ -75,7 +130,13 @@ int run_ensemble(Args& a) {
   if (!a.dot.empty()) write_file_atomically(a.dot, graph.dot());
   Interrupter interrupter;
   Interrupter::install_signal_handlers(&interrupter);
-  const EnsembleSummary s = graph.run(&interrupter);
+  EnsembleSummary s;
+  bool window_closed = false;
+  if (a.view) {
+    s = run_with_viewer(graph, a, ctx, interrupter, window_closed);
+  } else {
+    s = graph.run(&interrupter);
+  }
   Interrupter::install_signal_handlers(nullptr);
 
   std::printf("%zu members, %zu pairs planned: %zu computed now, %zu from the journal, %zu failed\n",
@@ -87,6 +148,10 @@ int run_ensemble(Args& a) {
   else
     std::printf("wrote %s/%s (shard %s; surfdiff merge %s builds the matrices)\n", a.output.c_str(),
                 shard_journal_name(parse_shard(a.shard)).c_str(), a.shard.c_str(), a.output.c_str());
+  if (s.interrupted && window_closed && Interrupter::last_signal() == 0) {
+    std::fprintf(stderr, "surfdiff: the viewer window was closed after %zu pairs; resume with --resume\n", s.computed);
+    return 0;
+  }
   if (s.interrupted) {
     std::fprintf(stderr, "surfdiff: interrupted by signal %d after %zu pairs; resume with --resume\n",
                  Interrupter::last_signal(), s.computed);
@@ -113,6 +178,10 @@ Runner add_ensemble_command(CLI::App& app) {
   cmd->add_option("--frames", args->frames, "Trajectory frames start:stop:step")->capture_default_str();
   cmd->add_option("--dot", args->dot, "Write the flow graph as Graphviz DOT");
   cmd->add_option("--shard", args->shard, "Compute only shard K of N (K/N) into DIR/journal.shardK-of-N.jsonl");
+  cmd->add_flag("--view", args->view, "Open the live viewer: the matrices fill as pairs finish (needs a display)");
+  cmd->add_option("--view-frames", args->view_frames,
+                  "With --view: close the window after N frames and run on to the end (0: until closed)");
+  cmd->add_option("--screenshot", args->view_screenshot, "With --view: save the window as PNG after --view-frames frames");
   cmd->add_flag("-q,--quiet", args->quiet, "No progress output");
   add_pair_options(*cmd, args->options);
   return [args]() { return run_ensemble(*args); };

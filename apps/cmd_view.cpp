@@ -1,10 +1,13 @@
 // surfdiff view DIR: the interactive viewer (GLFW + Dear ImGui) of a pair or an ensemble (SPEC §11).
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.hpp"
+#include "apps/options.hpp"  // for opencl_context
+#include "graph/viewer_node.hpp"
 #include "nodes/error.hpp"
 #include "render/comparative_view.hpp"
 #include "render/option_text.hpp"
@@ -15,7 +18,7 @@ namespace surfdiff::app {
 namespace {
 
 struct ViewArgs {
-  std::string dir, attribute = "auto", size = "1280x800", direction = "0,0,1", range, unmapped = "auto", open;
+  std::string dir, device = "auto", attribute = "auto", size = "1280x800", direction = "0,0,1", range, unmapped = "auto", open;
   bool no_tubes = false;
   render::ViewerOptions viewer;
 };
@@ -42,6 +45,14 @@ int run_view(ViewArgs& a) {
   }
   if (o.frames < 0) throw InputError("--frames", "must be >= 0");
   if (!o.screenshot.empty() && o.frames == 0) throw InputError("--screenshot", "needs --frames N (the frame to save)");
+  // A click on a pair not stored under DIR/pairs/ computes it from the ensemble's journal header
+  // or summary.json (the OpenCL context is made on the first such click).
+  const std::string dir = a.dir, device = a.device;
+  namespace fs = std::filesystem;
+  if (fs::exists(fs::path(dir) / "journal.jsonl") || fs::exists(fs::path(dir) / "summary.json"))
+    o.compute_pair = [dir, device](std::size_t i, std::size_t j) {
+      return compute_ensemble_pair(dir, i, j, opencl_context(device).get());
+    };
   const int rc = run_viewer(a.dir, o);
   if (!o.screenshot.empty()) std::printf("wrote %s\n", o.screenshot.c_str());
   return rc;
@@ -61,6 +72,8 @@ Runner add_view_command(CLI::App& app) {
   cmd->add_option("--unmapped", a->unmapped, "auto | hide | blue | show")->capture_default_str();
   cmd->add_flag("--no-tubes", a->no_tubes, "Start with the backbones hidden");
   cmd->add_option("--open", a->open, "Ensemble: open pair I,J (source row I, target column J, 0-based) as a click would");
+  cmd->add_option("--device", a->device, "OpenCL device for pairs computed on demand: auto, cpu, gpu or a number from 'surfdiff devices'")
+      ->capture_default_str();
   cmd->add_option("--screenshot", a->viewer.screenshot, "Save the window as PNG after --frames frames, then exit");
   cmd->add_option("--frames", a->viewer.frames, "Exit after this many frames (0: run until closed)")->capture_default_str();
   return [a]() { return run_view(*a); };

@@ -44,6 +44,73 @@ json pair_options_json(const PairOptions& o) {
   };
 }
 
+namespace {
+
+// j[section][key] into value when present; InputError(where, "section.key: ...") for a wrong type.
+template <class T>
+void read_into(const json& j, const char* section, const char* key, T& value, const std::string& where) {
+  if (!j.contains(section)) return;
+  const json& s = j[section];
+  if (!s.is_object()) throw InputError(where, std::string(section) + ": expected an object");
+  if (!s.contains(key) || s[key].is_null()) return;
+  try {
+    value = s[key].get<T>();
+  } catch (const std::exception&) {
+    throw InputError(where, std::string(section) + "." + key + ": wrong type (" + s[key].dump() + ")");
+  }
+}
+
+}  // namespace
+
+PairOptions pair_options_from_json(const json& j, const std::string& where) {
+  if (!j.is_object()) throw InputError(where, "the parameters are not a JSON object");
+  PairOptions o;
+  read_into(j, "density", "spacing", o.density.spacing, where);
+  read_into(j, "density", "iso", o.density.iso, where);
+  read_into(j, "density", "radius_scale", o.density.radius_scale, where);
+  read_into(j, "density", "cutoff_sigma", o.density.cutoff_sigma, where);
+  read_into(j, "density", "padding_voxels", o.density.padding_voxels, where);
+  read_into(j, "density", "include_hydrogens", o.density.include_hydrogens, where);
+  read_into(j, "structure", "keep_waters", o.structure.keep_waters, where);
+  read_into(j, "structure", "keep_hetero", o.structure.keep_hetero, where);
+  read_into(j, "structure", "chains", o.structure.chains, where);
+  read_into(j, "regularisation", "iterations", o.regularisation.iterations, where);
+  read_into(j, "regularisation", "tension", o.regularisation.tension, where);
+  read_into(j, "regularisation", "rigidity", o.regularisation.rigidity, where);
+  read_into(j, "regularisation", "force_scale", o.regularisation.force_scale, where);
+  read_into(j, "regularisation", "external_weight", o.regularisation.external_weight, where);
+  read_into(j, "regularisation", "projection_steps", o.regularisation.projection_steps, where);
+  o.regularisation.iso = o.density.iso;
+  read_into(j, "alignment", "enabled", o.align, where);
+  std::string atoms = to_string(o.alignment.atoms);
+  read_into(j, "alignment", "atoms", atoms, where);
+  try {
+    o.alignment.atoms = parse_alignment_atoms(atoms, where);
+  } catch (const InputError&) {
+    throw InputError(where, "alignment.atoms: unknown atom set '" + atoms + "'");
+  }
+  read_into(j, "gvf", "iterations", o.gvf.iterations, where);
+  read_into(j, "gvf", "dt", o.gvf.dt, where);
+  read_into(j, "gvf", "tolerance", o.gvf.tolerance, where);
+  read_into(j, "mapping", "initial_step", o.mapping.initial_step, where);
+  read_into(j, "mapping", "freeze_step", o.mapping.freeze_step, where);
+  read_into(j, "mapping", "max_iterations", o.mapping.max_iterations, where);
+  o.mapping.iso = o.density.iso;
+  read_into(j, "refinement", "max_level", o.refinement.max_level, where);
+  read_into(j, "refinement", "max_edge", o.refinement.max_edge, where);
+  read_into(j, "unmapped", "tolerance", o.unmapped.tolerance, where);
+  std::string kind = to_string(o.potential.kind);
+  read_into(j, "potential", "kind", kind, where);
+  bool known = false;
+  for (PotentialOptions::Kind k : {PotentialOptions::Kind::Auto, PotentialOptions::Kind::None, PotentialOptions::Kind::Dx,
+                                   PotentialOptions::Kind::Coulomb, PotentialOptions::Kind::Apbs})
+    if (kind == to_string(k)) o.potential.kind = k, known = true;
+  if (!known) throw InputError(where, "potential.kind: unknown kind '" + kind + "'");
+  read_into(j, "potential", "dx_source", o.potential.dx_source, where);
+  read_into(j, "potential", "dx_target", o.potential.dx_target, where);
+  return o;
+}
+
 json pair_result_json(const PairResult& r, const PairOptions& o, const std::string& device) {
   const GlobalDescriptors& d = r.global;
   const bool phi = d.has_attribute;

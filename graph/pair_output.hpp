@@ -15,6 +15,13 @@ nlohmann::json pair_result_json(const PairResult& r, const PairOptions& o, const
 // The options as JSON (also used by the ensemble's summary).
 nlohmann::json pair_options_json(const PairOptions& o);
 
+// The inverse of pair_options_json: PairOptions from that JSON (extra keys, such as the
+// ensemble's "pairs", are ignored; a missing key keeps its default). Fields the JSON does not
+// hold (APBS/Coulomb settings, max_voxels, check_every) keep their defaults. Throws
+// InputError(where, ...) for a value of the wrong type or an unknown alignment atom set or
+// potential kind.
+PairOptions pair_options_from_json(const nlohmann::json& j, const std::string& where);
+
 // Writes DIR/mapped.ply (mapped surface with per-vertex phi_source, phi_target, d_phi, d_sign,
 // g, unmapped, source_x/y/z and per-face unmapped) and then DIR/result.json. Creates DIR.
 void write_pair_outputs(const std::string& dir, const PairResult& r, const PairOptions& o,

@@ -41,7 +41,7 @@ public:
   Viewer(GLFWwindow* window, const std::string& dir, const ViewerOptions& options)
       : window_(window), options_(options), gl_(GlApi::load(glfw_proc)), renderer_(gl_) {
     if (fs::exists(fs::path(dir) / "result.json")) open_pair(dir);
-    ensemble_ = std::make_unique<EnsembleBrowser>(gl_, dir, options.plot);
+    ensemble_ = std::make_unique<EnsembleBrowser>(gl_, dir, options.plot, options.live, options.compute_pair);
     if (options.open_row >= 0 && options.open_col >= 0) {
       if (auto pair = ensemble_->pick(std::size_t(options.open_row), std::size_t(options.open_col))) open_pair(*pair);
       std::printf("%s\n", ensemble_->status().c_str());
@@ -197,9 +197,10 @@ private:
 
 }  // namespace
 
-int run_viewer(const std::string& dir, const ViewerOptions& options) {
-  if (!fs::is_directory(dir)) throw InputError(dir, "not a directory");
-  if (!fs::exists(fs::path(dir) / "result.json") && ensemble_matrix_files(dir).empty())
+int run_viewer(const std::string& dir, const ViewerOptions& options, bool* closed_by_user) {
+  if (closed_by_user) *closed_by_user = false;
+  if (!options.live && !fs::is_directory(dir)) throw InputError(dir, "not a directory");
+  if (!options.live && !fs::exists(fs::path(dir) / "result.json") && ensemble_matrix_files(dir).empty())
     throw InputError(dir, "holds neither a pair (result.json) nor an ensemble matrix (*.csv)");
   if (options.width < 64 || options.height < 64) throw InputError("--size", "the window must be at least 64x64");
   options.view.validate();
@@ -238,6 +239,7 @@ int run_viewer(const std::string& dir, const ViewerOptions& options) {
       }
       glfwSwapBuffers(window);
     }
+    if (closed_by_user) *closed_by_user = glfwWindowShouldClose(window);
   } catch (...) {
     ImGui_ImplOpenGL3_Shutdown();
     ImGui_ImplGlfw_Shutdown();

@@ -23,19 +23,41 @@ std::vector<std::string> ensemble_matrix_files(const std::string& dir) {
   return files;
 }
 
-EnsembleBrowser::EnsembleBrowser(const GlApi& gl, const std::string& dir, const MatrixPlotOptions& options)
-    : gl_(gl), dir_(dir), options_(options), files_(ensemble_matrix_files(dir)) {
-  for (const std::string& f : files_) {
-    try {
-      matrices_.emplace_back(read_matrix_csv(f));
+EnsembleBrowser::EnsembleBrowser(const GlApi& gl, const std::string& dir, const MatrixPlotOptions& options,
+                                 std::shared_ptr<LiveMatrix> live, ComputePair compute)
+    : gl_(gl), dir_(dir), options_(options), live_(std::move(live)), compute_(std::move(compute)) {
+  if (live_) {
+    live_version_ = live_->version();
+    for (DescriptorMatrix& m : live_->snapshot()) {
+      names_.push_back(m.name);
+      matrices_.emplace_back(std::move(m));
       errors_.emplace_back();
-    } catch (const std::exception& e) {
-      matrices_.emplace_back();
-      errors_.emplace_back(e.what());
+    }
+  } else {
+    for (const std::string& f : ensemble_matrix_files(dir)) {
+      names_.push_back(fs::path(f).filename().string());
+      try {
+        matrices_.emplace_back(read_matrix_csv(f));
+        errors_.emplace_back();
+      } catch (const std::exception& e) {
+        matrices_.emplace_back();
+        errors_.emplace_back(e.what());
+      }
     }
   }
   gl_.GenTextures(1, &texture_);
-  if (!files_.empty()) select(0);
+  if (!names_.empty()) select(0);
+}
+
+void EnsembleBrowser::refresh_live() {
+  if (!live_ || live_->version() == live_version_) return;
+  live_version_ = live_->version();
+  std::vector<DescriptorMatrix> all = live_->snapshot();
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    matrices_[k] = std::move(all[k]);
+    errors_[k].clear();
+  }
+  select(current_);
 }
 
 EnsembleBrowser::~EnsembleBrowser() { gl_.DeleteTextures(1, &texture_); }
@@ -75,18 +97,35 @@ std::optional<std::string> EnsembleBrowser::pick(std::size_t i, std::size_t j) {
     status_ = "opened " + m.labels[i] + " -> " + m.labels[j] + " (" + pair + ")";
     return pair;
   }
+  if (compute_) {
+    try {
+      const std::string computed = compute_(i, j);
+      status_ = "computed " + m.labels[i] + " -> " + m.labels[j] + " (" + computed + ")";
+      return computed;
+    } catch (const std::exception& e) {
+      status_ = "cannot compute " + m.labels[i] + " -> " + m.labels[j] + ": " + e.what();
+      return std::nullopt;
+    }
+  }
   status_ = m.labels[i] + " -> " + m.labels[j] + " is not computed yet (" + pair + " does not exist)";
   return std::nullopt;
 }
 
 std::optional<std::string> EnsembleBrowser::draw_window() {
   std::optional<std::string> open;
-  if (files_.empty()) return open;
+  refresh_live();
+  if (names_.empty()) return open;
   ImGui::SetNextWindowPos(ImVec2(10, 420), ImGuiCond_FirstUseEver);  // below the controls
   ImGui::Begin("Ensemble matrix");
-  if (ImGui::BeginCombo("matrix", fs::path(files_[std::size_t(current_)]).filename().string().c_str())) {
-    for (int k = 0; k < int(files_.size()); ++k)
-      if (ImGui::Selectable(fs::path(files_[std::size_t(k)]).filename().string().c_str(), k == current_)) select(k);
+  if (live_) {
+    const std::size_t n = live_->size();
+    ImGui::Text("%s: %zu of %zu cells", live_->finished() ? "finished" : "running", live_->filled(), n * n);
+    const std::string s = live_->status();
+    if (!s.empty()) ImGui::TextWrapped("%s", s.c_str());
+  }
+  if (ImGui::BeginCombo("matrix", names_[std::size_t(current_)].c_str())) {
+    for (int k = 0; k < int(names_.size()); ++k)
+      if (ImGui::Selectable(names_[std::size_t(k)].c_str(), k == current_)) select(k);
     ImGui::EndCombo();
   }
   bool changed = ImGui::Checkbox("cluster (average linkage)", &options_.cluster);

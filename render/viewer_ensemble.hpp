@@ -1,14 +1,20 @@
 // The viewer's ensemble window: matrix plots whose cells open computed pairs.
 #pragma once
 
-// The ensemble part of the viewer: the matrix plots of an ensemble directory (DIR/*.csv) in a
-// window where clicking a cell opens that pair's 3D view from DIR/pairs/<i>_<j>/ when it exists.
+// The ensemble part of the viewer: the matrix plots of an ensemble directory (DIR/*.csv), or of a
+// live matrix filling while the ensemble runs, in a window where clicking a cell opens that
+// pair's 3D view from DIR/pairs/<i>_<j>/, computing it first through a callback when it is not
+// stored.
 
+#include <cstdint>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "render/gl_api.hpp"       // for GlApi
+#include "render/live_matrix.hpp"  // for LiveMatrix
 #include "render/matrix_csv.hpp"   // for DescriptorMatrix
 #include "render/matrix_plot.hpp"  // for MatrixPlot, MatrixPlotOptions
 
@@ -21,18 +27,24 @@ std::string ensemble_pair_dir(const std::string& dir, std::size_t i, std::size_t
 // The *.csv files of dir, sorted by name; empty when there are none.
 std::vector<std::string> ensemble_matrix_files(const std::string& dir);
 
+// Computes the pair (source i, target j) and returns its directory; throws on failure.
+using ComputePair = std::function<std::string(std::size_t, std::size_t)>;
+
 class EnsembleBrowser {
 public:
-  // Reads every matrix of dir (a file that fails to read is listed with its error).
-  EnsembleBrowser(const GlApi& gl, const std::string& dir, const MatrixPlotOptions& options);
+  // Reads every matrix of dir (a file that fails to read is listed with its error), or, with
+  // live set, shows live's matrices (re-read whenever its version changes). compute: what a
+  // click on a pair without DIR/pairs/<i>_<j>/result.json calls (unset: nothing is computed).
+  EnsembleBrowser(const GlApi& gl, const std::string& dir, const MatrixPlotOptions& options,
+                  std::shared_ptr<LiveMatrix> live = nullptr, ComputePair compute = nullptr);
   ~EnsembleBrowser();
   EnsembleBrowser(const EnsembleBrowser&) = delete;
   EnsembleBrowser& operator=(const EnsembleBrowser&) = delete;
 
-  bool empty() const { return files_.empty(); }
+  bool empty() const { return names_.empty(); }
   std::size_t members() const;  // of the matrix shown (0 when none could be read)
   // What a click on cell (source i, target j) does: the pair directory when it holds a computed
-  // pair, else nothing; status() says which.
+  // pair or the compute callback made one, else nothing; status() says which.
   std::optional<std::string> pick(std::size_t i, std::size_t j);
   const std::string& status() const { return status_; }
   // Draws the ImGui window; returns the pair directory to open when a cell with a computed
@@ -41,11 +53,15 @@ public:
 
 private:
   void select(int index);
+  void refresh_live();  // new snapshot when the live matrix changed
 
   const GlApi& gl_;
   std::string dir_;
   MatrixPlotOptions options_;
-  std::vector<std::string> files_, errors_;
+  std::shared_ptr<LiveMatrix> live_;
+  ComputePair compute_;
+  std::uint64_t live_version_ = 0;
+  std::vector<std::string> names_, errors_;  // per matrix: the name shown, the read/plot error
   std::vector<std::optional<DescriptorMatrix>> matrices_;
   int current_ = -1;
   std::optional<MatrixPlot> plot_;

@@ -1,0 +1,114 @@
+#include "graph/viewer_node.hpp"
+
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "graph/pair_chain.hpp"
+#include "graph/pair_output.hpp"
+#include "nodes/error.hpp"
+#include "opencl/context.hpp"
+
+namespace surfdiff {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+std::shared_ptr<render::LiveMatrix> make_live_matrix(const std::vector<Structure>& members) {
+  std::vector<std::string> labels;
+  for (const Structure& s : members) labels.push_back(s.label);
+  return std::make_shared<render::LiveMatrix>(labels, PairRecord::descriptor_names());
+}
+
+std::unique_ptr<ViewerNode> make_viewer_node(tbb::flow::graph& g, std::shared_ptr<render::LiveMatrix> live) {
+  if (!live) throw InputError("viewer node", "no live matrix");
+  return std::make_unique<ViewerNode>(g, tbb::flow::unlimited, [live](const PairRecord& r) {
+    if (r.source < live->size() && r.target < live->size()) {
+      std::vector<double> values(PairRecord::descriptor_names().size(), PairRecord::nan);
+      if (r.ok)
+        for (std::size_t k = 0; k < values.size(); ++k) values[k] = r.descriptor(k);
+      live->set(r.source, r.target, values);
+      live->set_status(std::to_string(live->filled()) + " pairs finished");
+    }
+    return tbb::flow::continue_msg();
+  });
+}
+
+namespace {
+
+struct EnsembleMember {
+  std::string path, label;
+  int model = 0;
+};
+
+// Members and parameters of the ensemble in dir: the journal header, else summary.json.
+void read_ensemble(const std::string& dir, std::vector<EnsembleMember>& members, json& parameters) {
+  const std::string journal = dir + "/journal.jsonl", summary = dir + "/summary.json";
+  std::ifstream in(journal);
+  std::string line;
+  if (in && std::getline(in, line)) {
+    json h;
+    try {
+      h = json::parse(line);
+    } catch (const std::exception&) {
+      throw InputError(journal, "the first line is not a surfdiff journal header");
+    }
+    if (!h.contains("members") || !h["members"].is_array() || !h.contains("parameters"))
+      throw InputError(journal, "the header has no members or parameters");
+    for (const json& m : h["members"])
+      members.push_back({m.value("path", std::string()), m.value("label", std::string()), m.value("model", 0)});
+    parameters = h["parameters"];
+    return;
+  }
+  std::ifstream sin(summary);
+  if (!sin) throw InputError(dir, "holds neither journal.jsonl nor summary.json: cannot compute pairs");
+  json s;
+  try {
+    s = json::parse(sin);
+  } catch (const std::exception&) {
+    throw InputError(summary, "not valid JSON");
+  }
+  if (!s.contains("paths") || !s["paths"].is_array() || !s.contains("parameters"))
+    throw InputError(summary, "has no paths or parameters");
+  const json labels = s.value("members", json::array());
+  for (std::size_t k = 0; k < s["paths"].size(); ++k)
+    members.push_back({s["paths"][k].get<std::string>(),
+                       k < labels.size() ? labels[k].get<std::string>() : std::string(), 0});
+  parameters = s["parameters"];
+}
+
+Structure reread_member(const EnsembleMember& m, const StructureOptions& o) {
+  std::vector<Structure> models = read_structures(m.path, o);
+  for (Structure& s : models)
+    if (s.model == m.model || (m.model == 0 && models.size() == 1)) {
+      if (!m.label.empty()) s.label = m.label;
+      return std::move(s);
+    }
+  throw InputError(m.path, "model " + std::to_string(m.model) + " not found (trajectory frames cannot be re-read)");
+}
+
+}  // namespace
+
+std::string compute_ensemble_pair(const std::string& dir, std::size_t i, std::size_t j, const ocl::Context* ctx) {
+  std::vector<EnsembleMember> members;
+  json parameters;
+  read_ensemble(dir, members, parameters);
+  if (i >= members.size() || j >= members.size())
+    throw InputError(dir, "no pair " + std::to_string(i) + "," + std::to_string(j) + " among " +
+                              std::to_string(members.size()) + " members");
+  if (parameters.value("custom_attribute", false))
+    throw InputError(dir, "the ensemble compared a custom attribute; its pairs cannot be recomputed here");
+  const PairOptions o = pair_options_from_json(parameters, dir + "/summary.json parameters");
+  o.validate();
+  const Structure s = reread_member(members[i], o.structure);
+  const Structure t = reread_member(members[j], o.structure);
+  const MemberProducts source = prepare_member(s, o, "", ctx);
+  const MemberProducts target = i == j ? source : prepare_member(t, o, "", ctx);
+  const PairResult r = compare_pair(source, target, o, ctx, false);
+  const std::string out = (fs::path(dir) / "pairs" / (std::to_string(i) + "_" + std::to_string(j))).string();
+  write_pair_outputs(out, r, o, ctx ? ctx->device().name : "serial");
+  return out;
+}
+
+}  // namespace surfdiff
