@@ -28,3 +28,4 @@ add_test(NAME embedding_example
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/embedding_example.sh" "${CMAKE_BINARY_DIR}"
                  "${SURFDIFF_SHARED_DATA}" "${CMAKE_SOURCE_DIR}")
 set_tests_properties(embedding_example PROPERTIES TIMEOUT 900)
+

@@ -195,8 +195,10 @@ TEST(Mpi, TwoAndThreeRanksGiveTheSingleProcessMatrices) {
 TEST(Mpi, AKilledWorkerThenResumeGivesTheCompleteIdenticalMatrices) {
   require_mpi();
   const std::string out = test::scratch_dir("mpi_kill_worker") + "/out";
-  const std::size_t before = run_and_kill(mpirun(2, out), out, 80, false);
-  ASSERT_GE(before, 80u);
+  // Killed early: rank 0 goes on computing until mpirun tears the job down, which can take
+  // long enough on a quiet machine to finish a late-killed run.
+  const std::size_t before = run_and_kill(mpirun(2, out), out, 20, false);
+  ASSERT_GE(before, 20u);
   ASSERT_LT(before, 225u);
   EXPECT_FALSE(test::file_exists(out + "/G.csv"));
   const auto r = test::run(mpirun(2, out, {"--resume"}));
@@ -211,8 +213,8 @@ TEST(Mpi, AKilledWorkerThenResumeGivesTheCompleteIdenticalMatrices) {
 TEST(Mpi, AKilledJobResumesWithOtherRankCountsAndFromASingleProcessJournal) {
   require_mpi();
   const std::string out = test::scratch_dir("mpi_kill_job") + "/out";
-  const std::size_t before = run_and_kill(mpirun(3, out), out, 60, true);
-  ASSERT_GE(before, 60u);
+  const std::size_t before = run_and_kill(mpirun(3, out), out, 20, true);
+  ASSERT_GE(before, 20u);
   ASSERT_LT(before, 225u);
   // Resumed on 2 ranks: only the missing pairs are computed.
   auto r = test::run(mpirun(2, out, {"--resume"}));

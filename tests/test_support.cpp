@@ -21,7 +21,9 @@ std::string data(const std::string& relative) {
 }
 
 std::string scratch_dir(const std::string& name) {
-  const fs::path dir = fs::path(SURFDIFF_TEST_SCRATCH) / name;
+  // ctest runs every test case as its own process, several at once: a directory per process
+  // keeps one case from clearing another's files (e.g. a shared APBS cache) mid-run.
+  const fs::path dir = fs::path(SURFDIFF_TEST_SCRATCH) / ("p" + std::to_string(::getpid())) / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();

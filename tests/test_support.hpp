@@ -8,7 +8,7 @@ namespace surfdiff::test {
 
 // Path of a file under ../shared/data, e.g. data("calb/1tca.pdb"). Fails the test if missing.
 std::string data(const std::string& relative);
-// A fresh, empty scratch directory for one test (under the build tree).
+// A fresh, empty scratch directory for one test (under the build tree, one folder per process).
 std::string scratch_dir(const std::string& name);
 // The surfdiff binary built with the tests.
 std::string surfdiff_binary();
