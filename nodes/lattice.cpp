@@ -22,25 +22,28 @@ Lattice Lattice::covering(const Vec3& lo, const Vec3& hi, float spacing, float p
 
 namespace {
 
-// Splits a continuous lattice coordinate into a clamped cell index and fraction.
+// Splits a continuous lattice coordinate into a clamped cell index and fraction (NaN → 0).
 inline void locate(float u, int n, int& i, float& f) {
   if (n < 2) { i = 0; f = 0; return; }
-  u = std::clamp(u, 0.0f, float(n - 1));
+  u = std::fmin(std::fmax(u, 0.0f), float(n - 1));
   i = std::min(static_cast<int>(u), n - 2);
   f = u - float(i);
 }
 
 }  // namespace
 
+Lattice::Cell Lattice::cell_of(const Vec3& p) const {
+  const Vec3 u = to_lattice(p);
+  Cell c;
+  locate(u.x, nx, c.i, c.fx);
+  locate(u.y, ny, c.j, c.fy);
+  locate(u.z, nz, c.k, c.fz);
+  c.i1 = std::min(c.i + 1, nx - 1), c.j1 = std::min(c.j + 1, ny - 1), c.k1 = std::min(c.k + 1, nz - 1);
+  return c;
+}
+
 float ScalarField::sample(const Vec3& p) const {
-  const Vec3 u = lattice.to_lattice(p);
-  int i, j, k;
-  float fx, fy, fz;
-  locate(u.x, lattice.nx, i, fx);
-  locate(u.y, lattice.ny, j, fy);
-  locate(u.z, lattice.nz, k, fz);
-  const int i1 = std::min(i + 1, lattice.nx - 1), j1 = std::min(j + 1, lattice.ny - 1),
-            k1 = std::min(k + 1, lattice.nz - 1);
+  const auto [i, j, k, i1, j1, k1, fx, fy, fz] = lattice.cell_of(p);
   const float c00 = at(i, j, k) * (1 - fx) + at(i1, j, k) * fx;
   const float c10 = at(i, j1, k) * (1 - fx) + at(i1, j1, k) * fx;
   const float c01 = at(i, j, k1) * (1 - fx) + at(i1, j, k1) * fx;

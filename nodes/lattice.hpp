@@ -22,6 +22,13 @@ struct Lattice {
   Vec3 node(int i, int j, int k) const { return origin + Vec3(float(i), float(j), float(k)) * spacing; }
   // Continuous lattice coordinates of a world position.
   Vec3 to_lattice(const Vec3& p) const { return (p - origin) / spacing; }
+  // The cell holding p for trilinear interpolation: corner (i, j, k), upper corner (i1, j1, k1)
+  // and fractions; positions outside are clamped to the box (never wrapped).
+  struct Cell {
+    int i, j, k, i1, j1, k1;
+    float fx, fy, fz;
+  };
+  Cell cell_of(const Vec3& p) const;
   bool operator==(const Lattice& o) const {
     return origin == o.origin && spacing == o.spacing && nx == o.nx && ny == o.ny && nz == o.nz;
   }

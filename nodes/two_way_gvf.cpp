@@ -141,18 +141,6 @@ void reference_gvf(const ScalarField& ds, const std::vector<std::uint8_t>& as,
   }
 }
 
-// Splits a continuous lattice coordinate into a clamped cell index and fraction (NaN → 0).
-inline void locate(float u, int n, int& i, float& f) {
-  if (n < 2) {
-    i = 0;
-    f = 0;
-    return;
-  }
-  u = std::fmin(std::fmax(u, 0.0f), float(n - 1));
-  i = std::min(static_cast<int>(u), n - 2);
-  f = u - float(i);
-}
-
 }  // namespace
 
 Vec3 GvfField::at(int i, int j, int k) const {
@@ -161,14 +149,7 @@ Vec3 GvfField::at(int i, int j, int k) const {
 }
 
 Vec3 GvfField::sample(const Vec3& p) const {
-  const Vec3 u = lattice.to_lattice(p);
-  int i, j, k;
-  float fx, fy, fz;
-  locate(u.x, lattice.nx, i, fx);
-  locate(u.y, lattice.ny, j, fy);
-  locate(u.z, lattice.nz, k, fz);
-  const int i1 = std::min(i + 1, lattice.nx - 1), j1 = std::min(j + 1, lattice.ny - 1),
-            k1 = std::min(k + 1, lattice.nz - 1);
+  const auto [i, j, k, i1, j1, k1, fx, fy, fz] = lattice.cell_of(p);
   const Vec3 c00 = at(i, j, k) * (1 - fx) + at(i1, j, k) * fx;
   const Vec3 c10 = at(i, j1, k) * (1 - fx) + at(i1, j1, k) * fx;
   const Vec3 c01 = at(i, j, k1) * (1 - fx) + at(i1, j, k1) * fx;
