@@ -21,33 +21,12 @@ namespace surfdiff::app {
 
 namespace {
 struct Args {
-  std::vector<std::string> inputs;
-  std::string output, pairs = "all", topology, frames = "::", dot, shard;
-  int threads = 0;
-  std::size_t max_in_flight = 0, member_cache = 0;
-  double memory_mb = 2048;
-  bool resume = false, save_pairs = false, quiet = false;
+  EnsembleCommandOptions ensemble;
+  std::string dot, shard;
   bool view = false;            // --view: the live viewer window while the ensemble runs
   std::string view_screenshot;  // --screenshot F: PNG of the window after --view-frames frames
   int view_frames = 0;          // --view-frames N: close the window after N frames, run on
-  PairCommandOptions options;
 };
-
-void parse_pairs(const std::string& text, const std::vector<Structure>& members, EnsembleOptions& o) {
-  if (text == "all") { o.pairs = PairSelection::All; return; }
-  if (text == "upper") { o.pairs = PairSelection::Upper; return; }
-  if (text.rfind("against=", 0) == 0) {
-    const std::string who = text.substr(8);
-    o.pairs = PairSelection::Against;
-    for (std::size_t i = 0; i < members.size(); ++i)
-      if (members[i].label == who || members[i].path == who) { o.against = i; return; }
-    char* end = nullptr;
-    const long n = std::strtol(who.c_str(), &end, 10);
-    if (!who.empty() && *end == '\0' && n >= 0 && std::size_t(n) < members.size()) { o.against = std::size_t(n); return; }
-    throw InputError("--pairs", "against=" + who + ": no member has that label, path or index");
-  }
-  throw InputError("--pairs", "expected all, upper or against=MEMBER (got '" + text + "')");
-}
 
 // --view: the ensemble on a background thread, the live viewer (graph/viewer_node.hpp) on this
 // one. Closing the window early interrupts the ensemble (pairs in flight finish); with
@@ -61,7 +40,7 @@ EnsembleSummary run_with_viewer(EnsembleGraph& graph, const Args& a, const std::
   vo.live = live;
   vo.frames = a.view_frames;
   vo.screenshot = a.view_screenshot;
-  const std::string dir = a.output;
+  const std::string dir = a.ensemble.output;
   std::shared_ptr<ocl::Context> click_ctx = ctx ? ctx->fork() : nullptr;  // its own queue
   vo.compute_pair = [dir, click_ctx](std::size_t i, std::size_t j) {
     return compute_ensemble_pair(dir, i, j, click_ctx.get());
@@ -93,23 +72,7 @@ EnsembleSummary run_with_viewer(EnsembleGraph& graph, const Args& a, const std::
 
 int run_ensemble(Args& a) {
   EnsembleOptions o;
-  o.pair = a.options.resolve();
-  EnsembleInputOptions in;
-  in.structure = o.pair.structure;
-  in.topology = a.topology;
-  in.frames = a.frames;
-  std::vector<Structure> members = collect_members(a.inputs, in);
-  if (members.size() < 2 && a.pairs != "all") throw InputError("ensemble", "needs at least two members");
-  parse_pairs(a.pairs, members, o);
-  o.threads = a.threads;
-  o.max_in_flight = a.max_in_flight;
-  o.member_cache = a.member_cache;
-  o.memory_budget_mb = a.memory_mb;
-  o.resume = a.resume;
-  o.save_pairs = a.save_pairs;
-  o.progress = !a.quiet;
-  if (a.threads < 0) throw InputError("--threads", "must be ≥ 0");
-  if (!(a.memory_mb > 0)) throw InputError("--memory-budget", "must be > 0 MB");
+  std::vector<Structure> members = a.ensemble.resolve(o);
   if (a.view && !a.shard.empty()) throw InputError("--view", "cannot be combined with --shard");
   if (a.view_frames < 0) throw InputError("--view-frames", "must be >= 0");
   if ((a.view_frames > 0 || !a.view_screenshot.empty()) && !a.view)
@@ -125,8 +88,8 @@ int run_ensemble(Args& a) {
     o.write_outputs = false;
   }
 
-  auto ctx = opencl_context(a.options.surface.device);
-  EnsembleGraph graph(std::move(members), o, a.output, ctx);
+  auto ctx = opencl_context(a.ensemble.options.surface.device);
+  EnsembleGraph graph(std::move(members), o, a.ensemble.output, ctx);
   if (!a.dot.empty()) write_file_atomically(a.dot, graph.dot());
   Interrupter interrupter;
   Interrupter::install_signal_handlers(&interrupter);
@@ -144,10 +107,10 @@ int run_ensemble(Args& a) {
   std::printf("wall %.1f s, %.2f pairs/s, %d threads, at most %zu of %zu pairs in flight, peak RSS %.0f MB\n",
               s.wall_s, s.pairs_per_s, s.threads, s.peak_in_flight, s.max_in_flight, s.peak_rss_mb);
   if (a.shard.empty())
-    std::printf("wrote %s/{D_phi,D_sign,G,...}.csv, *_sym.csv, summary.json, journal.jsonl\n", a.output.c_str());
+    std::printf("wrote %s/{D_phi,D_sign,G,...}.csv, *_sym.csv, summary.json, journal.jsonl\n", a.ensemble.output.c_str());
   else
-    std::printf("wrote %s/%s (shard %s; surfdiff merge %s builds the matrices)\n", a.output.c_str(),
-                shard_journal_name(parse_shard(a.shard)).c_str(), a.shard.c_str(), a.output.c_str());
+    std::printf("wrote %s/%s (shard %s; surfdiff merge %s builds the matrices)\n", a.ensemble.output.c_str(),
+                shard_journal_name(parse_shard(a.shard)).c_str(), a.shard.c_str(), a.ensemble.output.c_str());
   if (s.interrupted && window_closed && Interrupter::last_signal() == 0) {
     std::fprintf(stderr, "surfdiff: the viewer window was closed after %zu pairs; resume with --resume\n", s.computed);
     return 0;
@@ -164,26 +127,13 @@ int run_ensemble(Args& a) {
 Runner add_ensemble_command(CLI::App& app) {
   auto args = std::make_shared<Args>();
   auto* cmd = app.add_subcommand("ensemble", "All-pairs comparison of an ensemble (matrices per descriptor)");
-  cmd->add_option("inputs", args->inputs,
-                  "Structure files, directories, lists (.txt), multi-model files, trajectories (.dcd/.xtc)")->required();
-  cmd->add_option("-o,--output", args->output, "Output directory")->required();
-  cmd->add_option("--pairs", args->pairs, "all | upper | against=MEMBER")->capture_default_str();
-  cmd->add_option("--threads", args->threads, "Pair chains at once (0 = all cores)")->capture_default_str();
-  cmd->add_option("--max-in-flight", args->max_in_flight, "Pairs in flight at most (0 = from --memory-budget)");
-  cmd->add_option("--member-cache", args->member_cache, "Members kept in memory (0 = from --memory-budget)");
-  cmd->add_option("--memory-budget", args->memory_mb, "Memory for products and pairs in flight, MB")->capture_default_str();
-  cmd->add_flag("--resume", args->resume, "Continue from DIR/journal.jsonl");
-  cmd->add_flag("--save-pairs", args->save_pairs, "Also write DIR/pairs/<s>_<t>/ for every pair");
-  cmd->add_option("--topology", args->topology, "Topology PDB for trajectory inputs");
-  cmd->add_option("--frames", args->frames, "Trajectory frames start:stop:step")->capture_default_str();
+  add_ensemble_options(*cmd, args->ensemble);
   cmd->add_option("--dot", args->dot, "Write the flow graph as Graphviz DOT");
   cmd->add_option("--shard", args->shard, "Compute only shard K of N (K/N) into DIR/journal.shardK-of-N.jsonl");
   cmd->add_flag("--view", args->view, "Open the live viewer: the matrices fill as pairs finish (needs a display)");
   cmd->add_option("--view-frames", args->view_frames,
                   "With --view: close the window after N frames and run on to the end (0: until closed)");
   cmd->add_option("--screenshot", args->view_screenshot, "With --view: save the window as PNG after --view-frames frames");
-  cmd->add_flag("-q,--quiet", args->quiet, "No progress output");
-  add_pair_options(*cmd, args->options);
   return [args]() { return run_ensemble(*args); };
 }
 

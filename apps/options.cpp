@@ -5,6 +5,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "graph/ensemble_inputs.hpp"
+#include "nodes/error.hpp"
 #include "opencl/context.hpp"
 
 namespace surfdiff::app {
@@ -53,6 +55,65 @@ PairOptions PairCommandOptions::resolve() const {
   o.potential.dx_target = parsed.dx_target;
   o.validate();
   return o;
+}
+
+namespace {
+
+void parse_pairs(const std::string& text, const std::vector<Structure>& members, EnsembleOptions& o) {
+  if (text == "all") { o.pairs = PairSelection::All; return; }
+  if (text == "upper") { o.pairs = PairSelection::Upper; return; }
+  if (text.rfind("against=", 0) == 0) {
+    const std::string who = text.substr(8);
+    o.pairs = PairSelection::Against;
+    for (std::size_t i = 0; i < members.size(); ++i)
+      if (members[i].label == who || members[i].path == who) { o.against = i; return; }
+    char* end = nullptr;
+    const long n = std::strtol(who.c_str(), &end, 10);
+    if (!who.empty() && *end == '\0' && n >= 0 && std::size_t(n) < members.size()) { o.against = std::size_t(n); return; }
+    throw InputError("--pairs", "against=" + who + ": no member has that label, path or index");
+  }
+  throw InputError("--pairs", "expected all, upper or against=MEMBER (got '" + text + "')");
+}
+
+}  // namespace
+
+std::vector<Structure> EnsembleCommandOptions::resolve(EnsembleOptions& o) const {
+  if (threads < 0) throw InputError("--threads", "must be >= 0");
+  if (!(memory_mb > 0)) throw InputError("--memory-budget", "must be > 0 MB");
+  o.pair = options.resolve();
+  EnsembleInputOptions in;
+  in.structure = o.pair.structure;
+  in.topology = topology;
+  in.frames = frames;
+  std::vector<Structure> members = collect_members(inputs, in);
+  if (members.size() < 2 && pairs != "all") throw InputError("ensemble", "needs at least two members");
+  parse_pairs(pairs, members, o);
+  o.threads = threads;
+  o.max_in_flight = max_in_flight;
+  o.member_cache = member_cache;
+  o.memory_budget_mb = memory_mb;
+  o.resume = resume;
+  o.save_pairs = save_pairs;
+  o.progress = !quiet;
+  return members;
+}
+
+void add_ensemble_options(CLI::App& cmd, EnsembleCommandOptions& a, bool per_rank) {
+  const std::string each = per_rank ? " per rank" : "";
+  cmd.add_option("inputs", a.inputs,
+                 "Structure files, directories, lists (.txt), multi-model files, trajectories (.dcd/.xtc)")->required();
+  cmd.add_option("-o,--output", a.output, per_rank ? "Output directory (rank 0 writes it)" : "Output directory")->required();
+  cmd.add_option("--pairs", a.pairs, "all | upper | against=MEMBER")->capture_default_str();
+  cmd.add_option("--threads", a.threads, "Pair chains at once" + each + " (0 = all cores)")->capture_default_str();
+  cmd.add_option("--max-in-flight", a.max_in_flight, "Pairs in flight" + each + " at most (0 = from --memory-budget)");
+  cmd.add_option("--member-cache", a.member_cache, "Members kept in memory" + each + " (0 = from --memory-budget)");
+  cmd.add_option("--memory-budget", a.memory_mb, "Memory" + each + " for products and pairs in flight, MB")->capture_default_str();
+  cmd.add_flag("--resume", a.resume, "Continue from DIR/journal.jsonl (of an MPI or a single-process run)");
+  cmd.add_flag("--save-pairs", a.save_pairs, "Also write DIR/pairs/<s>_<t>/ for every pair");
+  cmd.add_option("--topology", a.topology, "Topology PDB for trajectory inputs");
+  cmd.add_option("--frames", a.frames, "Trajectory frames start:stop:step")->capture_default_str();
+  cmd.add_flag("-q,--quiet", a.quiet, "No progress output");
+  add_pair_options(cmd, a.options);
 }
 
 std::shared_ptr<ocl::Context> opencl_context(const std::string& device) {

@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "graph/ensemble.hpp"
 #include "graph/pair_chain.hpp"
 #include "nodes/gaussian_density.hpp"
 #include "nodes/regularisation.hpp"
@@ -38,6 +39,22 @@ struct PairCommandOptions {
   PairOptions resolve() const;
 };
 void add_pair_options(CLI::App& cmd, PairCommandOptions& o);
+
+// What an ensemble run takes from the command line (surfdiff ensemble and surfdiff-mpi).
+struct EnsembleCommandOptions {
+  std::vector<std::string> inputs;
+  std::string output, pairs = "all", topology, frames = "::";
+  int threads = 0;
+  std::size_t max_in_flight = 0, member_cache = 0;
+  double memory_mb = 2048;
+  bool resume = false, save_pairs = false, quiet = false;
+  PairCommandOptions options;
+  // Reads the members and fills o (pair options, pair selection, threads, budget, resume);
+  // InputError naming the option for values out of range.
+  std::vector<Structure> resolve(EnsembleOptions& o) const;
+};
+// Adds the inputs, -o and the ensemble flags; per_rank words the help for surfdiff-mpi.
+void add_ensemble_options(CLI::App& cmd, EnsembleCommandOptions& o, bool per_rank = false);
 
 // The OpenCL context for --device, created once per process.
 std::shared_ptr<ocl::Context> opencl_context(const std::string& device);
