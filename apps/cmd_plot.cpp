@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.hpp"
+#include "apps/options.hpp"
 #include "nodes/error.hpp"
 #include "render/matrix_csv.hpp"
 #include "render/matrix_plot.hpp"
@@ -15,13 +16,6 @@
 namespace surfdiff::app {
 
 namespace {
-
-void create_parent_directory(const std::string& path) {
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  std::error_code ec;
-  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
-  if (ec) throw InputError("-o", "cannot create " + parent.string() + " (" + ec.message() + ")");
-}
 
 struct PlotArgs {
   std::string input, output = "matrix.png", range;

@@ -1,6 +1,7 @@
 #include "apps/options.hpp"
 
 #include <chrono>
+#include <filesystem>
 #include <mutex>
 
 #include <CLI/CLI.hpp>
@@ -114,6 +115,13 @@ void add_ensemble_options(CLI::App& cmd, EnsembleCommandOptions& a, bool per_ran
   cmd.add_option("--frames", a.frames, "Trajectory frames start:stop:step")->capture_default_str();
   cmd.add_flag("-q,--quiet", a.quiet, "No progress output");
   add_pair_options(cmd, a.options);
+}
+
+void create_parent_directory(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  std::error_code ec;
+  if (!parent.empty()) std::filesystem::create_directories(parent, ec);
+  if (ec) throw InputError("-o", "cannot create " + parent.string() + " (" + ec.message() + ")");
 }
 
 std::shared_ptr<ocl::Context> opencl_context(const std::string& device) {

@@ -56,6 +56,9 @@ struct EnsembleCommandOptions {
 // Adds the inputs, -o and the ensemble flags; per_rank words the help for surfdiff-mpi.
 void add_ensemble_options(CLI::App& cmd, EnsembleCommandOptions& o, bool per_rank = false);
 
+// Creates the folder an output file (-o) goes into; InputError("-o", ...) when it cannot.
+void create_parent_directory(const std::string& path);
+
 // The OpenCL context for --device, created once per process.
 std::shared_ptr<ocl::Context> opencl_context(const std::string& device);
 
