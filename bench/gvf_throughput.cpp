@@ -44,31 +44,41 @@ double triad_gb_per_s(int repeats) {
   return 12.0 * double(n) / (best * 1e-3) / 1e9;
 }
 
-// Eq. 5 over three float arrays and a fixed-node mask, one thread, the plainest loop: the
-// serial baseline the issue names. Neumann boundary by clamped neighbour indices.
+// Eq. 5 over three float arrays and a fixed-node mask, one thread: the serial baseline the
+// issue names, written the way a careful C++ programmer would (rows hoisted, the interior of a
+// row branch-free so that the compiler vectorises it with the project's flags), not a straw man.
+// Neumann boundary: a neighbour outside the lattice is the node itself. Same expressions, same
+// order as the kernel, so the results agree bit for bit.
 void plain_gvf(std::vector<float> v[3], const std::vector<std::uint8_t>& fixed, int nx, int ny,
                int nz, float dt, int iterations) {
   std::vector<float> next[3] = {v[0], v[1], v[2]};
   const std::size_t sy = std::size_t(nx), sz = std::size_t(nx) * ny;
   for (int it = 0; it < iterations; ++it) {
     for (int c = 0; c < 3; ++c) {
-      const float* f = v[c].data();
-      float* out = next[c].data();
       for (int k = 0; k < nz; ++k)
         for (int j = 0; j < ny; ++j) {
           const std::size_t row = std::size_t(j) * sy + std::size_t(k) * sz;
-          const std::size_t ym = j > 0 ? row - sy : row, yp = j < ny - 1 ? row + sy : row;
-          const std::size_t zm = k > 0 ? row - sz : row, zp = k < nz - 1 ? row + sz : row;
-          for (int i = 0; i < nx; ++i) {
-            const std::size_t n = row + std::size_t(i);
-            if (fixed[n]) {
-              out[n] = f[n];
-              continue;
-            }
-            const std::size_t xm = i > 0 ? n - 1 : n, xp = i < nx - 1 ? n + 1 : n;
-            const float lap = f[xm] + f[xp] + f[ym + i] + f[yp + i] + f[zm + i] + f[zp + i] - 6.0f * f[n];
-            out[n] = f[n] + dt * lap;
+          const float* f = v[c].data() + row;
+          const float* ym = v[c].data() + (j > 0 ? row - sy : row);
+          const float* yp = v[c].data() + (j < ny - 1 ? row + sy : row);
+          const float* zm = v[c].data() + (k > 0 ? row - sz : row);
+          const float* zp = v[c].data() + (k < nz - 1 ? row + sz : row);
+          const std::uint8_t* fx = fixed.data() + row;
+          float* out = next[c].data() + row;
+          auto node = [&](int i, float xm, float xp) {
+            const float lap = xm + xp + ym[i] + yp[i] + zm[i] + zp[i] - 6.0f * f[i];
+            return f[i] + (fx[i] ? 0.0f : dt) * lap;
+          };
+          if (nx == 1) {
+            out[0] = node(0, f[0], f[0]);
+            continue;
           }
+          out[0] = node(0, f[0], f[1]);
+          for (int i = 1; i < nx - 1; ++i) {
+            const float lap = f[i - 1] + f[i + 1] + ym[i] + yp[i] + zm[i] + zp[i] - 6.0f * f[i];
+            out[i] = f[i] + (fx[i] ? 0.0f : dt) * lap;
+          }
+          out[nx - 1] = node(nx - 1, f[nx - 2], f[nx - 1]);
         }
     }
     for (int c = 0; c < 3; ++c) v[c].swap(next[c]);
@@ -125,7 +135,9 @@ nlohmann::json run_gvf_throughput(const GvfThroughputOptions& o, const ocl::Cont
   const double dev_ms = std::max(1e-3, Stats::of(t_full).median - Stats::of(t_init).median);
   const double vox_it = double(nodes) * o.iterations;
   const double dev_rate = vox_it / (dev_ms * 1e-3);
-  const double dev_gbs = 32.0 * vox_it / (dev_ms * 1e-3) / 1e9;  // float4 read + write per node
+  // Per node and iteration: three floats read, three written, one flag byte read (STREAM's
+  // convention: neighbours re-read from cache and write-allocate traffic are not counted).
+  const double dev_gbs = 25.0 * vox_it / (dev_ms * 1e-3) / 1e9;
 
   // The device result, for checking the plain loop against it.
   std::vector<float> init, device_v;

@@ -235,6 +235,13 @@ void Context::fill_zero(const Buffer& b) const {
         "clEnqueueFillBuffer");
 }
 
+void Context::fill_zero(const Buffer& b, std::size_t offset, std::size_t bytes) const {
+  if (bytes == 0) return;
+  const cl_uint zero = 0;
+  check(clEnqueueFillBuffer(queue_, b.get(), &zero, sizeof(zero), offset, bytes, 0, nullptr, nullptr),
+        "clEnqueueFillBuffer");
+}
+
 Kernel Context::kernel(const std::string& file, const std::string& name,
                        const std::string& options) const {
   return kernel_from_source(file, kernel_source(file), name, options);

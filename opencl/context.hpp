@@ -121,6 +121,7 @@ public:
   void write(const Buffer& b, const void* data, std::size_t bytes, std::size_t offset = 0) const;
   void read(const Buffer& b, void* data, std::size_t bytes, std::size_t offset = 0) const;
   void fill_zero(const Buffer& b) const;
+  void fill_zero(const Buffer& b, std::size_t offset, std::size_t bytes) const;  // multiples of 4
 
   // A kernel from one of the shipped .cl files; the program is built once per (file, options).
   Kernel kernel(const std::string& file, const std::string& name,
