@@ -89,95 +89,111 @@ Lattice union_lattice(const Lattice& a, const Lattice& b) {
 
 namespace {
 
-// Atoms sorted into cubic bins of the largest cut-off radius: every atom that can reach a node
-// lies in the 27 bins around the node's bin.
-struct AtomBins {
-  std::vector<float> atoms;  // 4 floats an atom: x, y, z, 1/(2σ²), in bin order
-  std::vector<int> start;    // nbins + 1
-  int bx = 0, by = 0, bz = 0;
-  Vec3 origin;
-  float size = 1;
+// The lattice cut into bricks of kBrick nodes (the kernel's work-groups); per brick, the atoms
+// whose cut-off sphere reaches the brick's box, in atom order. Every node of a brick loops over
+// the same list, so the loop is uniform across the work-group and PoCL runs it vectorised across
+// the nodes; the lists hold ≈3× the atoms that contribute (the box grown by the cut-off),
+// against ≈6× for the 27 cut-off-sized bins around each node that this replaced.
+constexpr int kBrick[3] = {16, 4, 2};  // x: the kernel's float16 rows
+
+struct AtomBricks {
+  std::vector<float> atoms;  // 4 floats an atom: x, y, z, 1/(2σ²), in input order
+  std::vector<int> start;    // bricks + 1
+  std::vector<int> list;     // atom indices, brick after brick
+  int bnx = 0, bny = 0, bnz = 0;
 };
 
-AtomBins bin_atoms(const std::vector<DensityAtom>& atoms, const Lattice& lattice, float cutoff_sigma) {
-  AtomBins b;
-  float max_sigma = 0;
-  for (const DensityAtom& a : atoms) max_sigma = std::max(max_sigma, a.sigma);
-  b.size = std::max(cutoff_sigma * max_sigma, lattice.spacing);
-  b.origin = lattice.origin;
-  const Vec3 extent = lattice.node(lattice.nx - 1, lattice.ny - 1, lattice.nz - 1) - lattice.origin;
-  b.bx = int(extent.x / b.size) + 1;
-  b.by = int(extent.y / b.size) + 1;
-  b.bz = int(extent.z / b.size) + 1;
-  const std::size_t nbins = std::size_t(b.bx) * b.by * b.bz;
-  std::vector<int> bin_of(atoms.size());
-  std::vector<int> count(nbins + 1, 0);
-  for (std::size_t a = 0; a < atoms.size(); ++a) {
-    const Vec3 u = (atoms[a].position - b.origin) / b.size;
-    const int x = std::clamp(int(std::floor(u.x)), 0, b.bx - 1);
-    const int y = std::clamp(int(std::floor(u.y)), 0, b.by - 1);
-    const int z = std::clamp(int(std::floor(u.z)), 0, b.bz - 1);
-    bin_of[a] = x + b.bx * (y + b.by * z);
-    ++count[std::size_t(bin_of[a]) + 1];
-  }
-  b.start.assign(nbins + 1, 0);
-  for (std::size_t i = 1; i <= nbins; ++i) b.start[i] = b.start[i - 1] + count[i];
-  std::vector<int> fill(b.start.begin(), b.start.end() - 1);
+AtomBricks brick_atoms(const std::vector<DensityAtom>& atoms, const Lattice& l, float cutoff_sigma) {
+  AtomBricks b;
+  b.bnx = (l.nx + kBrick[0] - 1) / kBrick[0];
+  b.bny = (l.ny + kBrick[1] - 1) / kBrick[1];
+  b.bnz = (l.nz + kBrick[2] - 1) / kBrick[2];
+  const std::size_t bricks = std::size_t(b.bnx) * b.bny * b.bnz;
   b.atoms.resize(4 * atoms.size());
+  const float h = l.spacing;
+  const float edge[3] = {kBrick[0] * h, kBrick[1] * h, kBrick[2] * h};
+  const int bn[3] = {b.bnx, b.bny, b.bnz};
+  // Pass 0 counts, pass 1 fills; both visit (atom, brick) in the same order.
+  std::vector<int> count(bricks + 1, 0), fill;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (std::size_t a = 0; a < atoms.size(); ++a) {
+      const DensityAtom& at = atoms[a];
+      const float reach = cutoff_sigma * at.sigma;
+      const Vec3 u = at.position - l.origin;
+      const float c[3] = {u.x, u.y, u.z};
+      // Bricks whose node box [lo, lo + (kBrick − 1)·h] can lie within `reach` of the atom.
+      int lo[3], hi[3];
+      for (int ax = 0; ax < 3; ++ax) {
+        lo[ax] = std::clamp(int(std::floor((c[ax] - reach) / edge[ax])) - 1, 0, bn[ax] - 1);
+        hi[ax] = std::clamp(int(std::floor((c[ax] + reach) / edge[ax])) + 1, 0, bn[ax] - 1);
+      }
+      for (int z = lo[2]; z <= hi[2]; ++z)
+        for (int y = lo[1]; y <= hi[1]; ++y)
+          for (int x = lo[0]; x <= hi[0]; ++x) {
+            const int idx[3] = {x, y, z};
+            float d2 = 0;  // squared distance from the atom to the brick's node box
+            for (int ax = 0; ax < 3; ++ax) {
+              const float box_lo = float(idx[ax] * kBrick[ax]) * h;
+              const float box_hi = float(idx[ax] * kBrick[ax] + kBrick[ax] - 1) * h;
+              const float d = c[ax] < box_lo ? box_lo - c[ax] : (c[ax] > box_hi ? c[ax] - box_hi : 0.0f);
+              d2 += d * d;
+            }
+            // A margin of one spacing covers rounding in the node positions.
+            if (d2 > (reach + h) * (reach + h)) continue;
+            const std::size_t brick = std::size_t(x) + std::size_t(b.bnx) * (std::size_t(y) + std::size_t(b.bny) * z);
+            if (pass == 0) ++count[brick + 1];
+            else b.list[std::size_t(fill[brick]++)] = int(a);
+          }
+    }
+    if (pass == 0) {
+      for (std::size_t i = 1; i <= bricks; ++i) count[i] += count[i - 1];
+      b.start = count;
+      fill.assign(count.begin(), count.end() - 1);
+      b.list.resize(std::size_t(count[bricks]));
+    }
+  }
   for (std::size_t a = 0; a < atoms.size(); ++a) {
-    const int slot = fill[std::size_t(bin_of[a])]++;
     const DensityAtom& at = atoms[a];
-    b.atoms[4 * slot + 0] = at.position.x;
-    b.atoms[4 * slot + 1] = at.position.y;
-    b.atoms[4 * slot + 2] = at.position.z;
-    b.atoms[4 * slot + 3] = 1.0f / (2.0f * at.sigma * at.sigma);
+    b.atoms[4 * a + 0] = at.position.x;
+    b.atoms[4 * a + 1] = at.position.y;
+    b.atoms[4 * a + 2] = at.position.z;
+    b.atoms[4 * a + 3] = 1.0f / (2.0f * at.sigma * at.sigma);
   }
   return b;
 }
 
 // The serial reference: the same gather, in the same order, as the kernel.
-void gather_serial(const AtomBins& b, const Lattice& l, float half_cut2, std::vector<float>& rho) {
+void gather_serial(const AtomBricks& b, const Lattice& l, float half_cut2, std::vector<float>& rho) {
   for (int k = 0; k < l.nz; ++k)
     for (int j = 0; j < l.ny; ++j)
       for (int i = 0; i < l.nx; ++i) {
         const Vec3 p = l.origin + Vec3(float(i), float(j), float(k)) * l.spacing;
-        const int cx = int(std::floor((p.x - b.origin.x) / b.size));
-        const int cy = int(std::floor((p.y - b.origin.y) / b.size));
-        const int cz = int(std::floor((p.z - b.origin.z) / b.size));
+        const std::size_t brick = std::size_t(i / kBrick[0]) +
+                                  std::size_t(b.bnx) * (std::size_t(j / kBrick[1]) + std::size_t(b.bny) * std::size_t(k / kBrick[2]));
         float sum = 0;
-        for (int z = cz - 1; z <= cz + 1; ++z) {
-          if (z < 0 || z >= b.bz) continue;
-          for (int y = cy - 1; y <= cy + 1; ++y) {
-            if (y < 0 || y >= b.by) continue;
-            for (int x = cx - 1; x <= cx + 1; ++x) {
-              if (x < 0 || x >= b.bx) continue;
-              const int bin = x + b.bx * (y + b.by * z);
-              for (int a = b.start[bin]; a < b.start[bin + 1]; ++a) {
-                const float* at = &b.atoms[4 * std::size_t(a)];
-                const float dx = p.x - at[0], dy = p.y - at[1], dz = p.z - at[2];
-                const float e = (dx * dx + dy * dy + dz * dz) * at[3];
-                if (e < half_cut2) sum += std::exp(-e);
-              }
-            }
-          }
+        for (int a = b.start[brick]; a < b.start[brick + 1]; ++a) {
+          const float* at = &b.atoms[4 * std::size_t(b.list[std::size_t(a)])];
+          const float dx = p.x - at[0], dy = p.y - at[1], dz = p.z - at[2];
+          const float e = (dx * dx + dy * dy + dz * dz) * at[3];
+          if (e < half_cut2) sum += std::exp(-e);
         }
         rho[l.index(i, j, k)] = sum;
       }
 }
 
-void gather_opencl(const AtomBins& b, const Lattice& l, float half_cut2, std::vector<float>& rho,
+void gather_opencl(const AtomBricks& b, const Lattice& l, float half_cut2, std::vector<float>& rho,
                    const ocl::Context& ctx) {
   ocl::Buffer d_rho = ctx.buffer(rho.size() * sizeof(float), CL_MEM_WRITE_ONLY);
   ocl::Buffer d_atoms = ctx.upload(b.atoms, CL_MEM_READ_ONLY);
   ocl::Buffer d_start = ctx.upload(b.start, CL_MEM_READ_ONLY);
+  ocl::Buffer d_list = ctx.upload(b.list, CL_MEM_READ_ONLY);
   ocl::Kernel k = ctx.kernel("gaussian_density.cl", "gaussian_density");
   const cl_float4 origin = {{l.origin.x, l.origin.y, l.origin.z, 0.0f}};
-  const cl_float4 bin_origin = {{b.origin.x, b.origin.y, b.origin.z, 0.0f}};
   k.args(d_rho, cl_int(l.nx), cl_int(l.ny), cl_int(l.nz), origin, cl_float(l.spacing), d_atoms,
-         d_start, cl_int(b.bx), cl_int(b.by), cl_int(b.bz), bin_origin, cl_float(b.size),
-         cl_float(half_cut2));
-  const std::size_t n[3] = {std::size_t(l.nx), std::size_t(l.ny), std::size_t(l.nz)};
-  const std::size_t local[3] = {32, 2, 1};
+         d_start, d_list, cl_int(b.bnx), cl_int(b.bny), cl_float(half_cut2));
+  // One work-item per row of 16 nodes; a work-group is one brick.
+  const std::size_t n[3] = {std::size_t(b.bnx), std::size_t(l.ny), std::size_t(l.nz)};
+  const std::size_t local[3] = {1, std::size_t(kBrick[1]), std::size_t(kBrick[2])};
   ctx.launch3d(k, n, local);
   ctx.download(d_rho, rho);
 }
@@ -195,7 +211,7 @@ Density gaussian_density(const std::vector<DensityAtom>& atoms, const Lattice& l
   Density d;
   d.field.lattice = lattice;
   d.field.values.assign(lattice.voxels(), 0.0f);
-  const AtomBins bins = bin_atoms(atoms, lattice, o.cutoff_sigma);
+  const AtomBricks bins = brick_atoms(atoms, lattice, o.cutoff_sigma);
   const float half_cut2 = 0.5f * o.cutoff_sigma * o.cutoff_sigma;
   if (ctx)
     gather_opencl(bins, lattice, half_cut2, d.field.values, *ctx);
