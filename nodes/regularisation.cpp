@@ -8,6 +8,10 @@
 
 namespace surfdiff {
 
+// × Δ: the final Newton projection of a vertex ends after a step shorter than this (1e-4 Å at
+// Δ = 1; float positions of a protein-sized box resolve ≈1e-5 Å).
+constexpr float kProjectionStop = 1e-4f;
+
 void RegularisationOptions::validate() const {
   if (iterations < 0) throw InputError("--regularize", "must be ≥ 0 iterations");
   if (!(external_weight >= 0 && external_weight <= 1))
@@ -106,7 +110,7 @@ int regularise_serial(std::vector<Vec3>& pos, const std::vector<int>& start,
   }
   frozen_count = std::size_t(std::count(frozen.begin(), frozen.end(), 1));
   if (o.iterations > 0) {
-    const float max_move = 0.25f * l.spacing;
+    const float max_move = 0.25f * l.spacing, stop_move = kProjectionStop * l.spacing;
     for (Vec3& p : pos)
       for (int s = 0; s < o.projection_steps; ++s) {
         float f[4];
@@ -117,6 +121,7 @@ int regularise_serial(std::vector<Vec3>& pos, const std::vector<int>& start,
         const float len = norm(move);
         if (len > max_move) move *= max_move / len;
         p += move;
+        if (len < stop_move) break;
       }
   }
   return it;
@@ -156,7 +161,8 @@ RegularisationReport regularise(Mesh& mesh, const ScalarField& density,
                                              o.external_weight, o.iso,
                                              o.freeze_displacement * l.spacing,
                                              o.initial_step * l.spacing, o.iterations,
-                                             o.projection_steps, 0.25f * l.spacing};
+                                             o.projection_steps, 0.25f * l.spacing,
+                                             kProjectionStop * l.spacing};
       const ocl::RegularisationRun run = ocl::regularise(*ctx, pos4, start, nb, pl, params);
       r.iterations = run.iterations;
       r.frozen = run.frozen;

@@ -43,7 +43,7 @@ RegularisationRun regularise(const Context& ctx, std::vector<float>& positions,
   if (p.projection_steps > 0) {
     Kernel project = ctx.kernel("regularisation.cl", "project_to_level_set");
     project.args(pos[cur], d_density, origin, cl_float(density.spacing), cl_int(density.nx),
-                 cl_int(density.ny), cl_int(density.nz), cl_float(p.iso), cl_float(p.max_move),
+                 cl_int(density.ny), cl_int(density.nz), cl_float(p.iso), cl_float(p.max_move), cl_float(p.stop_move),
                  cl_int(p.projection_steps), cl_int(n));
     ctx.launch(project, std::size_t(n), 64);
   }

@@ -19,6 +19,7 @@ struct RegularisationParams {
   int iterations;
   int projection_steps;  // Newton steps onto the level set after the iterations
   float max_move;        // longest Newton step, Å
+  float stop_move;       // a vertex's Newton steps end after one shorter than this, Å
 };
 
 // positions: 4 floats per vertex (x, y, z, 0), updated in place; adjacency in CSR form.

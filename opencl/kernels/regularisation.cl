@@ -75,10 +75,12 @@ __kernel void regularise_step(__global const float4* pos, __global const float4*
 }
 
 // Newton steps onto ρ = iso along the gradient, each at most max_move long: the last phase of
-// the regularisation, so the tangential smoothing leaves no vertex off the level set.
+// the regularisation, so the tangential smoothing leaves no vertex off the level set. A vertex
+// stops after a step shorter than stop_move (Newton converges quadratically: the next step
+// would be far shorter still), which ends most vertices after 2–4 of the `steps`.
 __kernel void project_to_level_set(__global float4* pos, __global const float4* density,
                                    float4 origin, float spacing, int nx, int ny, int nz,
-                                   float iso, float max_move, int steps, int n) {
+                                   float iso, float max_move, float stop_move, int steps, int n) {
   const int v = get_global_id(0);
   if (v >= n) return;
   float3 p = pos[v].xyz;
@@ -90,6 +92,7 @@ __kernel void project_to_level_set(__global float4* pos, __global const float4* 
     const float len = sqrt(dot(move, move));
     if (len > max_move) move *= max_move / len;
     p += move;
+    if (len < stop_move) break;
   }
   pos[v] = (float4)(p, 0.0f);
 }
