@@ -56,20 +56,39 @@ GvfRun gvf_on_device(const Context& ctx, const GvfGrid& grid, const GvfInput& in
   Buffer flags = ctx.buffer(launched);
   const cl_int c_pad = cl_int(pad), c_stride = cl_int(stride), nx = grid.nx, nxny = cl_int(plane);
   {
-    Buffer ds = ctx.buffer(nodes * sizeof(float), CL_MEM_READ_ONLY);
-    Buffer dt = ctx.buffer(nodes * sizeof(float), CL_MEM_READ_ONLY);
-    Buffer as = ctx.buffer(nodes, CL_MEM_READ_ONLY);
-    Buffer at = ctx.buffer(nodes, CL_MEM_READ_ONLY);
-    ctx.write(ds, in.density_source, nodes * sizeof(float));
-    ctx.write(dt, in.density_target, nodes * sizeof(float));
-    ctx.write(as, in.active_source, nodes);
-    ctx.write(at, in.active_target, nodes);
+    // Inputs padded like the planes: the init kernel loads neighbours unconditionally.
+    const std::size_t padded = pad + launched + pad;
+    auto zero_bytes = [&](const Buffer& b, std::size_t offset, std::size_t bytes) {
+      const cl_uchar zero = 0;
+      check(clEnqueueFillBuffer(ctx.queue(), b.get(), &zero, 1, offset, bytes, 0, nullptr, nullptr),
+            "clEnqueueFillBuffer");
+    };
+    auto padded_upload = [&](const void* data, std::size_t element) {
+      Buffer b = ctx.buffer(padded * element, CL_MEM_READ_ONLY);
+      zero_bytes(b, 0, pad * element);
+      ctx.write(b, data, nodes * element, pad * element);
+      zero_bytes(b, (pad + nodes) * element, (padded - pad - nodes) * element);
+      return b;
+    };
+    Buffer ds = padded_upload(in.density_source, sizeof(float));
+    Buffer dt = padded_upload(in.density_target, sizeof(float));
+    Buffer as = padded_upload(in.active_source, 1);
+    Buffer at = padded_upload(in.active_target, 1);
+    // Neighbour bits of the nodes; the entries past the end: fixed, no neighbours.
+    const cl_uchar fixed = 64;  // GVF_FIXED in kernels/gvf.cl
+    check(clEnqueueFillBuffer(ctx.queue(), flags.get(), &fixed, 1, nodes, launched - nodes, 0,
+                              nullptr, nullptr),
+          "clEnqueueFillBuffer(flags)");
+    Kernel neighbours = ctx.kernel("gvf.cl", "gvf_flags");
+    neighbours.args(cl_int(grid.nx), cl_int(grid.ny), cl_int(grid.nz), flags);
+    const std::size_t n3[3] = {std::size_t(grid.nx), std::size_t(grid.ny), std::size_t(grid.nz)};
+    const std::size_t l3[3] = {16, 4, 1};
+    ctx.launch3d(neighbours, n3, l3);
     Buffer counts = ctx.buffer(3 * sizeof(cl_uint));
     ctx.fill_zero(counts);
     Kernel init = ctx.kernel("gvf.cl", "gvf_init");
-    init.args(ds, as, dt, at, cl_int(grid.nx), cl_int(grid.ny), cl_int(grid.nz),
-              cl_float(grid.spacing), v, c_pad, c_stride, flags, counts);
-    ctx.launch(init, launched, 64);
+    init.args(ds, as, dt, at, nx, nxny, cl_float(grid.spacing), v, c_pad, c_stride, flags, counts);
+    ctx.launch(init, launched / kNodesPerItem, local);
     cl_uint c[3] = {0, 0, 0};
     ctx.read(counts, c, sizeof(c));  // blocking: the inputs may be released after this
     run.border_source = c[0];

@@ -357,9 +357,9 @@ TEST(TwoWayGvf, Timing) {
     ms[pass] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const double per = (ms[pass] - setup) / 50;
     std::printf("[ gvf ] %s: %dx%dx%d = %.0f voxels, 50 iterations %.1f ms in all (set-up and "
-                "transfers %.1f ms; %.3f ms/iteration = %.2f G voxel-updates/s, %.1f GB/s at 32 B/voxel)\n",
+                "transfers %.1f ms; %.3f ms/iteration = %.2f G voxel-updates/s, %.1f GB/s at 25 B/voxel)\n",
                 pass ? "OpenCL" : "reference", l.nx, l.ny, l.nz, voxels, ms[pass], setup, per,
-                voxels / (per * 1e6), voxels * 32 / (per * 1e6));
+                voxels / (per * 1e6), voxels * 25 / (per * 1e6));
   }
   double worst = 0;
   for (std::size_t i = 0; i < out[0].v.size(); ++i)

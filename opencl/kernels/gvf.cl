@@ -13,41 +13,6 @@
 // serial reference in nodes/two_way_gvf.cpp evaluates the same expressions in the same order.
 #pragma OPENCL FP_CONTRACT OFF
 
-// dV/d(axis) at a node, per Å: central differences, one-sided at the lattice boundary
-// (the definition of ScalarField::packed_with_gradient()).
-inline float node_derivative(__global const float* f, int i, int j, int k, int axis, int nx,
-                             int ny, int nz, float spacing) {
-  const int n = axis == 0 ? nx : (axis == 1 ? ny : nz);
-  const int c = axis == 0 ? i : (axis == 1 ? j : k);
-  if (n < 2) return 0.0f;
-  const int lo = max(c - 1, 0), hi = min(c + 1, n - 1);
-  int ilo = i, jlo = j, klo = k, ihi = i, jhi = j, khi = k;
-  if (axis == 0) { ilo = lo; ihi = hi; }
-  else if (axis == 1) { jlo = lo; jhi = hi; }
-  else { klo = lo; khi = hi; }
-  const float vhi = f[ihi + nx * (jhi + ny * khi)];
-  const float vlo = f[ilo + nx * (jlo + ny * klo)];
-  return (vhi - vlo) / ((float)(hi - lo) * spacing);
-}
-
-// Unit vector, or zero for a (near-)zero vector (surfdiff::normalized()).
-inline float3 safe_normalize(float3 g) {
-  const float n = sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
-  return n > 1e-20f ? (float3)(g.x / n, g.y / n, g.z / n) : (float3)(0.0f, 0.0f, 0.0f);
-}
-
-// 1 when any of the (up to 8) cells that have node (i, j, k) as a corner is active.
-inline int in_border(__global const uchar* active, int i, int j, int k, int nx, int ny, int nz) {
-  for (int dk = 0; dk < 2; ++dk)
-    for (int dj = 0; dj < 2; ++dj)
-      for (int di = 0; di < 2; ++di) {
-        const int ci = i - di, cj = j - dj, ck = k - dk;
-        if (ci < 0 || cj < 0 || ck < 0 || ci > nx - 2 || cj > ny - 2 || ck > nz - 2) continue;
-        if (active[ci + nx * (cj + ny * ck)]) return 1;
-      }
-  return 0;
-}
-
 // Per-node flags, written by gvf_init and read by every step: which of the six neighbours lie
 // inside the lattice, and whether the node is a border node (held fixed). Nodes past the end
 // (the launch is rounded up) are fixed.
@@ -59,60 +24,128 @@ inline int in_border(__global const uchar* active, int i, int j, int k, int nx, 
 #define GVF_HAS_ZP 32
 #define GVF_FIXED 64
 
-// F~ per node and the node's flags, from the two densities and their active-cell masks, into
-// the three planes of v. counts[0..2] receive the numbers of nodes in S's border, in T's border
-// and in both. Launched over all flag entries (≥ nodes).
-__kernel void gvf_init(__global const float* density_source, __global const uchar* active_source,
-                       __global const float* density_target, __global const uchar* active_target,
-                       int nx, int ny, int nz, float spacing, __global float* v, int pad,
-                       int stride, __global uchar* flags, __global uint* counts) {
-  const size_t gid = get_global_id(0);
-  const size_t nodes = (size_t)nx * (size_t)ny * (size_t)nz;
-  if (gid >= nodes) {
-    flags[gid] = (uchar)GVF_FIXED;
-    return;
-  }
-  const int i = (int)(gid % (size_t)nx);
-  const int j = (int)((gid / (size_t)nx) % (size_t)ny);
-  const int k = (int)(gid / ((size_t)nx * (size_t)ny));
-  const int bs = in_border(active_source, i, j, k, nx, ny, nz);
-  const int bt = in_border(active_target, i, j, k, nx, ny, nz);
-  float3 f = (float3)(0.0f, 0.0f, 0.0f);
-  float3 ns = f, nt = f;
-  if (bs) {
-    ns = safe_normalize((float3)(node_derivative(density_source, i, j, k, 0, nx, ny, nz, spacing),
-                                 node_derivative(density_source, i, j, k, 1, nx, ny, nz, spacing),
-                                 node_derivative(density_source, i, j, k, 2, nx, ny, nz, spacing)));
-    atomic_inc(&counts[0]);
-  }
-  if (bt) {
-    nt = safe_normalize((float3)(node_derivative(density_target, i, j, k, 0, nx, ny, nz, spacing),
-                                 node_derivative(density_target, i, j, k, 1, nx, ny, nz, spacing),
-                                 node_derivative(density_target, i, j, k, 2, nx, ny, nz, spacing)));
-    atomic_inc(&counts[1]);
-  }
-  if (bs && bt) {
-    const float3 m = (float3)(ns.x + nt.x, ns.y + nt.y, ns.z + nt.z);
-    // Opposite normals cancel: their mean has no direction (kCancel in two_way_gvf.cpp).
-    if (m.x * m.x + m.y * m.y + m.z * m.z > 1e-12f) f = safe_normalize(m);
-    atomic_inc(&counts[2]);
-  } else if (bs) {
-    f = ns;
-  } else if (bt) {
-    f = nt;
-  }
-  const int fixed = f.x != 0.0f || f.y != 0.0f || f.z != 0.0f;
-  v[pad + gid] = f.x;
-  v[stride + pad + gid] = f.y;
-  v[2 * stride + pad + gid] = f.z;
-  int fl = fixed ? GVF_FIXED : 0;
+// The sum of the 16 lanes.
+inline int lane_sum16(int16 x) {
+  const int8 a = x.lo + x.hi;
+  const int4 b = a.lo + a.hi;
+  const int2 c = b.lo + b.hi;
+  return c.x + c.y;
+}
+
+// The neighbour bits of every node (GVF_FIXED is added by gvf_init). 3D launch over the
+// lattice, rounded up.
+__kernel void gvf_flags(int nx, int ny, int nz, __global uchar* flags) {
+  const int i = (int)get_global_id(0), j = (int)get_global_id(1), k = (int)get_global_id(2);
+  if (i >= nx || j >= ny || k >= nz) return;
+  int fl = 0;
   if (i > 0) fl |= GVF_HAS_XM;
   if (i < nx - 1) fl |= GVF_HAS_XP;
   if (j > 0) fl |= GVF_HAS_YM;
   if (j < ny - 1) fl |= GVF_HAS_YP;
   if (k > 0) fl |= GVF_HAS_ZM;
   if (k < nz - 1) fl |= GVF_HAS_ZP;
-  flags[gid] = (uchar)fl;
+  flags[i + nx * (j + ny * k)] = (uchar)fl;
+}
+
+// 1 (all bits) in the lanes whose node is a corner of an active cell: any of the ≤ 8 cells
+// (i − di, j − dj, k − dk), di, dj, dk ∈ {0, 1}, that exist (index ≤ n − 2 and ≥ 0) — the
+// neighbour bits tell which exist. active points at node n of a mask padded in front.
+inline int16 border16(__global const uchar* active, int n, int nx, int nxny, int16 xm, int16 xp,
+                      int16 ym, int16 yp, int16 zm, int16 zp) {
+  int16 any = (int16)(0);
+  for (int dk = 0; dk < 2; ++dk)
+    for (int dj = 0; dj < 2; ++dj)
+      for (int di = 0; di < 2; ++di) {
+        const int16 exists = (di ? xm : xp) & (dj ? ym : yp) & (dk ? zm : zp);
+        const int16 a = convert_int16(vload16(0, active + n - di - dj * nx - dk * nxny));
+        any |= exists & (a != 0);
+      }
+  return any;
+}
+
+// dρ/d(axis) of nodes n … n+15 along one axis (neighbours at ±stride), per Å: central
+// differences, one-sided at the boundary, 0 along an axis of one node — node_derivative() of
+// nodes/two_way_gvf.cpp lane by lane, with the same expression.
+inline float16 derivative16(__global const float* d, int n, int stride, int16 has_m, int16 has_p,
+                            float spacing) {
+  const float16 c = vload16(0, d + n);
+  const float16 hi = select(c, vload16(0, d + n + stride), has_p);
+  const float16 lo = select(c, vload16(0, d + n - stride), has_m);
+  const float16 span = convert_float16((has_p & 1) + (has_m & 1)) * spacing;
+  return select((hi - lo) / span, (float16)(0.0f), span == 0.0f);
+}
+
+// A unit vector, or zero for a (near-)zero vector (surfdiff::normalized()), lane by lane.
+inline void normalize16(float16* x, float16* y, float16* z) {
+  const float16 n = sqrt(*x * *x + *y * *y + *z * *z);
+  const int16 ok = n > 1e-20f;
+  *x = select((float16)(0.0f), *x / n, ok);
+  *y = select((float16)(0.0f), *y / n, ok);
+  *z = select((float16)(0.0f), *z / n, ok);
+}
+
+// F~ and the fixed flag of nodes n … n+15 (one work-item each), into the three planes of v and
+// the flags (which hold the neighbour bits from gvf_flags; entries past the end are fixed and
+// have none, so they stay zero). The densities and masks are padded like the planes (pad
+// floats/bytes in front). counts[0..2] receive the numbers of nodes in S's border, in T's
+// border and in both, summed per work-group in local memory first.
+__kernel void gvf_init(__global const float* density_source, __global const uchar* active_source,
+                       __global const float* density_target, __global const uchar* active_target,
+                       int nx, int nxny, float spacing, __global float* v, int pad, int stride,
+                       __global uchar* flags, __global uint* counts) {
+  __local uint group_counts[3];
+  if (get_local_id(0) == 0) group_counts[0] = group_counts[1] = group_counts[2] = 0;
+  barrier(CLK_LOCAL_MEM_FENCE);
+
+  const int n = (int)get_global_id(0) * 16;
+  const int16 fl = convert_int16(*(__global const uchar16*)(flags + n));
+  const int16 xm = (fl & GVF_HAS_XM) != 0, xp = (fl & GVF_HAS_XP) != 0;
+  const int16 ym = (fl & GVF_HAS_YM) != 0, yp = (fl & GVF_HAS_YP) != 0;
+  const int16 zm = (fl & GVF_HAS_ZM) != 0, zp = (fl & GVF_HAS_ZP) != 0;
+  const int16 bs = border16(active_source + pad, n, nx, nxny, xm, xp, ym, yp, zm, zp);
+  const int16 bt = border16(active_target + pad, n, nx, nxny, xm, xp, ym, yp, zm, zp);
+  const float16 zero = (float16)(0.0f);
+  float16 fx = zero, fy = zero, fz = zero;
+  float16 sx = zero, sy = zero, sz = zero, tx = zero, ty = zero, tz = zero;
+  if (any(bs)) {
+    __global const float* d = density_source + pad;
+    sx = derivative16(d, n, 1, xm, xp, spacing);
+    sy = derivative16(d, n, nx, ym, yp, spacing);
+    sz = derivative16(d, n, nxny, zm, zp, spacing);
+    normalize16(&sx, &sy, &sz);
+  }
+  if (any(bt)) {
+    __global const float* d = density_target + pad;
+    tx = derivative16(d, n, 1, xm, xp, spacing);
+    ty = derivative16(d, n, nx, ym, yp, spacing);
+    tz = derivative16(d, n, nxny, zm, zp, spacing);
+    normalize16(&tx, &ty, &tz);
+  }
+  // Both borders: the mean normal, or none where the two cancel (kCancel in two_way_gvf.cpp).
+  float16 mx = sx + tx, my = sy + ty, mz = sz + tz;
+  const int16 cancel = !(mx * mx + my * my + mz * mz > 1e-12f);
+  normalize16(&mx, &my, &mz);
+  mx = select(mx, zero, cancel), my = select(my, zero, cancel), mz = select(mz, zero, cancel);
+  const int16 both = bs & bt;
+  fx = select(select(select(zero, tx, bt), sx, bs), mx, both);
+  fy = select(select(select(zero, ty, bt), sy, bs), my, both);
+  fz = select(select(select(zero, tz, bt), sz, bs), mz, both);
+  const int16 fixed = (fx != 0.0f) | (fy != 0.0f) | (fz != 0.0f);
+  *(__global float16*)(v + pad + n) = fx;
+  *(__global float16*)(v + stride + pad + n) = fy;
+  *(__global float16*)(v + 2 * stride + pad + n) = fz;
+  *(__global uchar16*)(flags + n) = convert_uchar16(fl | (fixed & GVF_FIXED));
+
+  const int16 ones = (int16)(1);
+  const int16 cs = bs & ones, ct = bt & ones, cb = both & ones;
+  const int ns = (int)lane_sum16(cs), nt = (int)lane_sum16(ct), nb = (int)lane_sum16(cb);
+  if (ns) atomic_add(&group_counts[0], (uint)ns);
+  if (nt) atomic_add(&group_counts[1], (uint)nt);
+  if (nb) atomic_add(&group_counts[2], (uint)nb);
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (get_local_id(0) == 0)
+    for (int c = 0; c < 3; ++c)
+      if (group_counts[c]) atomic_add(&counts[c], group_counts[c]);
 }
 
 // The masks of one work-item's 16 nodes.
