@@ -118,9 +118,10 @@ nlohmann::json run_gvf_throughput(const GvfThroughputOptions& o, const ocl::Cont
   const ocl::GvfInput in{pv.ds.values.data(), pv.as.data(), pv.dt.values.data(), pv.at.data()};
   const float dt = 1.0f / 6.0f;
 
-  // Device: the iterations alone = (init + N iterations) − (init alone), medians.
-  std::vector<double> t_init, t_full;
-  for (int r = 0; r < o.repeats + 1; ++r) {
+  // Device: the iterations alone = (set-up + N iterations) − (set-up alone), measured back to
+  // back in each repetition (so that both see the same machine load); the median difference.
+  std::vector<double> t_iterations;
+  for (int r = 0; r < 2 * o.repeats + 1; ++r) {
     ocl::Buffer field;
     double t0 = now_ms();
     ocl::gvf_on_device(ctx, grid, in, {0, dt, 0.0f, 10}, field);
@@ -130,9 +131,9 @@ nlohmann::json run_gvf_throughput(const GvfThroughputOptions& o, const ocl::Cont
     ocl::gvf_on_device(ctx, grid, in, {o.iterations, dt, 0.0f, 10}, field);
     ctx.finish();
     const double b = now_ms() - t0;
-    if (r > 0) t_init.push_back(a), t_full.push_back(b);
+    if (r > 0) t_iterations.push_back(b - a);  // the first run builds the kernels
   }
-  const double dev_ms = std::max(1e-3, Stats::of(t_full).median - Stats::of(t_init).median);
+  const double dev_ms = std::max(1e-3, Stats::of(t_iterations).median);
   const double vox_it = double(nodes) * o.iterations;
   const double dev_rate = vox_it / (dev_ms * 1e-3);
   // Per node and iteration: three floats read, three written, one flag byte read (STREAM's

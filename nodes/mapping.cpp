@@ -52,13 +52,17 @@ std::uint64_t content_hash(const float* f, std::size_t n) {
 }
 
 // The device walkways of the last fields this thread mapped on: a pair maps S onto T and
-// backtracks refined vertices with the same field several times, so the packed lattice is
-// uploaded once per (field, reach density, context) instead of once per call. Entries are
-// found by the content hash of both arrays (not by address), so a new field is never mistaken
-// for an old one that lived at the same address. Any queue of the same OpenCL context may use them.
+// backtracks refined vertices with the same field several times, so the walkway is built once
+// per (field, reach density, context) instead of once per call. A field computed on this
+// context's device is packed there (no host round trip) and recognised by its buffer; any other
+// is packed on the host, uploaded, and recognised by the content hash of its values (not by
+// address, so a new field is never mistaken for an old one that lived at the same address).
+// The reach density is always recognised by its content hash. Any queue of the same OpenCL
+// context may use the buffers.
 struct WalkwayCache {
   struct Entry {
     cl_context context = nullptr;  // the buffer holds a reference: the handle stays unique
+    std::weak_ptr<const ocl::Buffer> device_field;  // expired: no match
     std::uint64_t field_hash = 0, reach_hash = 0;
     std::size_t nodes = 0;
     ocl::Buffer buffer;
@@ -66,19 +70,37 @@ struct WalkwayCache {
   Entry entries[2];
   int next = 0;
 
+  static bool on_context(const ocl::Buffer& b, const ocl::Context& ctx) {
+    cl_context c = nullptr;
+    return clGetMemObjectInfo(b.get(), CL_MEM_CONTEXT, sizeof(c), &c, nullptr) == CL_SUCCESS &&
+           c == ctx.context();
+  }
+
   const ocl::Buffer& get(const ocl::Context& ctx, const GvfField& field, const ScalarField& reach) {
-    const std::uint64_t fh = content_hash(field.v.data(), field.v.size());
+    const bool on_device = field.device && on_context(*field.device, ctx);
+    const std::uint64_t fh = on_device ? 0 : content_hash(field.v.data(), field.v.size());
     const std::uint64_t rh = content_hash(reach.values.data(), reach.values.size());
-    for (Entry& e : entries)
-      if (e.context == ctx.context() && e.field_hash == fh && e.reach_hash == rh && e.nodes == reach.values.size())
+    for (Entry& e : entries) {
+      if (e.context != ctx.context() || e.reach_hash != rh || e.nodes != reach.values.size()) continue;
+      if (on_device ? e.device_field.lock() == field.device : (e.device_field.expired() && e.field_hash == fh))
         return e.buffer;
+    }
     Entry& e = entries[next];
     next = 1 - next;
     e.context = ctx.context();
     e.field_hash = fh;
     e.reach_hash = rh;
     e.nodes = reach.values.size();
-    e.buffer = ctx.upload(pack_walkway(field, reach), CL_MEM_READ_ONLY);
+    if (on_device) {
+      e.device_field = field.device;
+      const Lattice& l = reach.lattice;
+      const ocl::MapGrid grid{l.origin.x, l.origin.y, l.origin.z, l.spacing, l.nx, l.ny, l.nz};
+      const ocl::Buffer reach_buffer = ctx.upload(reach.values, CL_MEM_READ_ONLY);
+      e.buffer = ocl::walkway(ctx, grid, *field.device, reach_buffer);
+    } else {
+      e.device_field.reset();
+      e.buffer = ctx.upload(pack_walkway(field, reach), CL_MEM_READ_ONLY);
+    }
     return e.buffer;
   }
 };

@@ -182,7 +182,11 @@ GvfField two_way_gvf(const ScalarField& density_source, const std::vector<std::u
                          density_target.values.data(), active_target.data()};
   const ocl::GvfSchedule schedule{options.iterations, options.dt, options.tolerance,
                                   options.check_every};
-  const ocl::GvfRun run = ocl::gvf(*ctx, grid, in, schedule, out.v);
+  auto field = std::make_shared<ocl::Buffer>();
+  const ocl::GvfRun run = ocl::gvf_on_device(*ctx, grid, in, schedule, *field);
+  out.v.assign(nodes * 4, 0.0f);
+  ctx->download(*field, out.v);
+  out.device = std::move(field);
   out.iterations = run.iterations;
   out.residual = run.residual;
   out.border_source = run.border_source;

@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "nodes/lattice.hpp"  // for Lattice, ScalarField
@@ -11,6 +12,7 @@
 namespace surfdiff {
 
 namespace ocl {
+class Buffer;
 class Context;
 }
 
@@ -31,6 +33,9 @@ struct GvfField {
   // atom centres, like the density gradient (it is not inverted inside T; the mapping applies
   // a per-vertex sign). b = |F~|², stored as exactly 1 at border nodes and 0 elsewhere.
   std::vector<float> v;
+  // When computed with OpenCL: the same v in a device buffer of that context (one float4 per
+  // node), which the mapping packs its walkways from without a host round trip. Null otherwise.
+  std::shared_ptr<const ocl::Buffer> device;
   int iterations = 0;   // iterations actually run
   float residual = 0;   // max |v_new − v| over nodes in the last iteration (0 if none ran)
   // Nodes in the border region of S, of T (each counting the shared ones) and of both.
