@@ -196,7 +196,9 @@ __kernel void gvf_step(__global const float* v, __global float* v_next, __global
   const int n = (int)get_global_id(0) * 16;
   const GvfMasks m = gvf_masks(flags, n, dt);
   float16 old;
-  for (int q = 0; q < 3; ++q) {
+  // Unrolled: PoCL otherwise keeps six pointer increments and a loop per component (measured
+  // 1.07 → 1.44 G voxel-updates/s on the CALB pair lattice, one run).
+  __attribute__((opencl_unroll_hint(3))) for (int q = 0; q < 3; ++q) {
     const int plane = pad + q * stride;
     *(__global float16*)(v_next + plane + n) = gvf_update16(v + plane, n, nx, nxny, &m, &old);
   }
@@ -214,7 +216,7 @@ __kernel void gvf_step_residual(__global const float* v, __global float* v_next,
   const int lsize = (int)get_local_size(0);
   const GvfMasks m = gvf_masks(flags, n, dt);
   float16 sq = (float16)(0.0f);
-  for (int q = 0; q < 3; ++q) {
+  __attribute__((opencl_unroll_hint(3))) for (int q = 0; q < 3; ++q) {
     const int plane = pad + q * stride;
     float16 old;
     const float16 out = gvf_update16(v + plane, n, nx, nxny, &m, &old);
