@@ -118,20 +118,14 @@ nlohmann::json run_gvf_throughput(const GvfThroughputOptions& o, const ocl::Cont
   const ocl::GvfInput in{pv.ds.values.data(), pv.as.data(), pv.dt.values.data(), pv.at.data()};
   const float dt = 1.0f / 6.0f;
 
-  // Device: the iterations alone = (set-up + N iterations) − (set-up alone), measured back to
-  // back in each repetition (so that both see the same machine load); the median difference.
+  // Device: the iterations alone, timed by the launcher from the first step's launch (the
+  // border forces complete) to the last step's completion; median over repetitions.
   std::vector<double> t_iterations;
   for (int r = 0; r < 2 * o.repeats + 1; ++r) {
     ocl::Buffer field;
-    double t0 = now_ms();
-    ocl::gvf_on_device(ctx, grid, in, {0, dt, 0.0f, 10}, field);
+    const ocl::GvfRun run = ocl::gvf_on_device(ctx, grid, in, {o.iterations, dt, 0.0f, 10}, field);
     ctx.finish();
-    const double a = now_ms() - t0;
-    t0 = now_ms();
-    ocl::gvf_on_device(ctx, grid, in, {o.iterations, dt, 0.0f, 10}, field);
-    ctx.finish();
-    const double b = now_ms() - t0;
-    if (r > 0) t_iterations.push_back(b - a);  // the first run builds the kernels
+    if (r > 0) t_iterations.push_back(run.iterations_ms);  // the first run builds the kernels
   }
   const double dev_ms = std::max(1e-3, Stats::of(t_iterations).median);
   const double vox_it = double(nodes) * o.iterations;

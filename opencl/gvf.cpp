@@ -1,6 +1,7 @@
 #include "opencl/gvf.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -104,6 +105,7 @@ GvfRun gvf_on_device(const Context& ctx, const GvfGrid& grid, const GvfInput& in
     const bool early_stop = schedule.tolerance > 0.0f;
     const int every = schedule.check_every > 0 ? schedule.check_every : 1;
     const std::size_t items = launched / kNodesPerItem;
+    const auto t0 = std::chrono::steady_clock::now();  // the init ended with a blocking read
     for (int it = 0; it < schedule.iterations; ++it) {
       const bool last = it + 1 == schedule.iterations;
       const bool want_residual = last || (early_stop && (it + 1) % every == 0);
@@ -127,6 +129,8 @@ GvfRun gvf_on_device(const Context& ctx, const GvfGrid& grid, const GvfInput& in
         if (early_stop && run.residual < schedule.tolerance) break;
       }
     }
+    // The last iteration always reads its residual back (blocking): all steps are complete.
+    run.iterations_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }
   Kernel pack = ctx.kernel("gvf.cl", "gvf_pack");
   pack.args(v, flags, c_pad, c_stride, cl_uint(nodes), field);

@@ -36,6 +36,9 @@ struct GvfRun {
   int iterations = 0;    // iterations run
   float residual = 0;    // max |v_new - v| in the last iteration
   std::uint32_t border_source = 0, border_target = 0, border_both = 0;
+  // Wall time of the iterations alone (ms): from the first step's launch, after the border
+  // forces are complete, to the last step's completion (its residual read back).
+  double iterations_ms = 0;
 };
 
 // Runs the whole GVF on the device and leaves v (one float4 per node: vx, vy, vz, b) in
