@@ -15,13 +15,14 @@ foreach(name IN LISTS SURFDIFF_FUZZ_READERS)
 endforeach()
 
 # The command line: the parsers of the comparison subcommands (surface, pair, ensemble,
-# devices) and their shared options; the viewer/plot/MPI subcommands are left out (they pull
-# in OpenGL and MPI).
+# devices) and their shared options; the view/plot/render/MPI subcommands are left out. The
+# ensemble command can open the live viewer (--view), so fuzz_cli links surfdiff_graph_view
+# (and through it surfdiff_render, OpenGL included), built here with clang like the rest.
 set(SURFDIFF_FUZZ_APP_SOURCES options.cpp cmd_devices.cpp cmd_surface.cpp cmd_pair.cpp cmd_ensemble.cpp)
 list(TRANSFORM SURFDIFF_FUZZ_APP_SOURCES PREPEND "${CMAKE_SOURCE_DIR}/apps/")
 add_executable(fuzz_cli fuzz_cli.cpp ${SURFDIFF_FUZZ_APP_SOURCES})
 target_include_directories(fuzz_cli PRIVATE ${CMAKE_SOURCE_DIR})
-target_link_libraries(fuzz_cli PRIVATE surfdiff_graph CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(fuzz_cli PRIVATE surfdiff_graph surfdiff_graph_view CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_link_options(fuzz_cli PRIVATE -fsanitize=fuzzer)
 
 add_custom_target(fuzzers DEPENDS fuzz_cli)

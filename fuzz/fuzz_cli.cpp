@@ -48,10 +48,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     CLI::App app{"surfdiff"};
     app.require_subcommand(1);
     app.set_version_flag("--version", "surfdiff");
-    surfdiff::app::add_devices_command(app);
-    surfdiff::app::add_surface_command(app);
-    surfdiff::app::add_pair_command(app);
-    surfdiff::app::add_ensemble_command(app);
+    // Each runner owns the storage its subcommand's options write into (main() keeps them in
+    // the registry of apps/commands.cpp); they must outlive the parse.
+    const std::vector<surfdiff::app::Runner> runners = {
+        surfdiff::app::add_devices_command(app), surfdiff::app::add_surface_command(app),
+        surfdiff::app::add_pair_command(app), surfdiff::app::add_ensemble_command(app)};
     parse(app, args);
   });
   // The pair options and their validation (PairCommandOptions::resolve), as pair and ensemble do.

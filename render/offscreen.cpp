@@ -37,6 +37,16 @@ OffscreenContext::OffscreenContext(int width, int height, int samples)
     OSMesaDestroyContext(state_->context);
     throw std::runtime_error("OSMesaMakeCurrent failed");
   }
+  try {
+    create_framebuffers(samples);
+  } catch (...) {
+    release();
+    throw;
+  }
+}
+
+void OffscreenContext::create_framebuffers(int samples) {
+  const int width = width_, height = height_;
   gl_ = GlApi::load(osmesa_proc);
 
   GLint max_samples = 0;
@@ -67,16 +77,22 @@ OffscreenContext::OffscreenContext(int width, int height, int samples)
   bind();
 }
 
-OffscreenContext::~OffscreenContext() {
+OffscreenContext::~OffscreenContext() { release(); }
+
+void OffscreenContext::release() noexcept {
   if (!state_ || !state_->context) return;
-  OSMesaMakeCurrent(state_->context, state_->buffer.data(), GL_UNSIGNED_BYTE, width_, height_);
   State& s = *state_;
-  gl_.DeleteFramebuffers(1, &s.fbo);
-  gl_.DeleteFramebuffers(1, &s.resolve_fbo);
-  gl_.DeleteRenderbuffers(1, &s.colour);
-  gl_.DeleteRenderbuffers(1, &s.depth);
-  gl_.DeleteRenderbuffers(1, &s.resolve_colour);
+  OSMesaMakeCurrent(s.context, s.buffer.data(), GL_UNSIGNED_BYTE, width_, height_);
+  if (gl_.DeleteFramebuffers) {
+    gl_.DeleteFramebuffers(1, &s.fbo);
+    gl_.DeleteFramebuffers(1, &s.resolve_fbo);
+    gl_.DeleteRenderbuffers(1, &s.colour);
+    gl_.DeleteRenderbuffers(1, &s.depth);
+    gl_.DeleteRenderbuffers(1, &s.resolve_colour);
+  }
+  OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);  // no destroyed context stays current here
   OSMesaDestroyContext(s.context);
+  s.context = nullptr;
 }
 
 void OffscreenContext::bind() {

@@ -32,6 +32,8 @@ public:
   Image read();
 
 private:
+  void create_framebuffers(int samples);
+  void release() noexcept;  // deletes the framebuffers and the context; safe to call twice
   struct State;
   std::unique_ptr<State> state_;
   GlApi gl_;

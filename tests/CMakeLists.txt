@@ -20,7 +20,15 @@ foreach(src IN LISTS SURFDIFF_TESTS)
   add_executable(${name} "${src}")
   target_link_libraries(${name} PRIVATE surfdiff_test_support GTest::gtest_main)
   add_dependencies(${name} surfdiff)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # Labels that scripts/test-sanitized leaves out (docs/robustness.md says why): "mpi", the
+  # tests that run surfdiff-mpi under mpirun; "glwindow", the viewer tests (GLFW windows on Xvfb).
+  set(properties TIMEOUT 600)
+  if(name STREQUAL "test_mpi")
+    list(APPEND properties LABELS mpi)
+  elseif(name MATCHES "^test_viewer")
+    list(APPEND properties LABELS glwindow)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endforeach()
 
 # The installed package and an example program that embeds surfdiff's nodes with its own.

@@ -200,7 +200,13 @@ TEST(Ensemble, AdenylateKinaseTransitionIsBanded) {
   std::printf("adk DCD ::7 (14 frames) at 2.0 A: Spearman(|i-j|, G) = %.3f; %.2f pairs/s, peak RSS %.0f MB (budget 400)\n",
               rho, s["pairs_per_s"].get<double>(), s["peak_rss_mb"].get<double>());
   EXPECT_GT(rho, 0.8);
+#ifndef __SANITIZE_ADDRESS__
   EXPECT_LT(s["peak_rss_mb"].get<double>(), 400.0);
+#else
+  // Under AddressSanitizer (scripts/test-sanitized) the RSS also holds the shadow memory, the
+  // redzones and the freed-memory quarantine (700+ MB here), which the budget cannot account
+  // for; the budget is checked by the normal build.
+#endif
 }
 
 TEST(Ensemble, InputsListsDirectoriesModelsAndTrajectories) {

@@ -158,6 +158,34 @@ TEST(Robustness, TruncatedStructureFiles) {
 // Coordinates far apart ask for a lattice beyond --max-voxels: refused before anything is
 // allocated, with the estimate in MB and the flag that raises the budget. A coordinate beyond
 // 1e5 Å (1e30 in a PQR) is refused by the reader itself.
+// gemmi reads mmCIF sequence numbers, ids and charges into int without an overflow check
+// (found by fuzz_mmcif): a value beyond 32 bits is refused by name first; the largest int is read.
+TEST(Robustness, MmcifIntegersBeyond32BitsAreRefusedByTag) {
+  const std::string dir = test::scratch_dir("rob_cif_int");
+  const auto cif = [](const std::string& serial, const std::string& auth_seq_id) {
+    return "data_x\nloop_\n_atom_site.group_PDB\n_atom_site.id\n_atom_site.type_symbol\n"
+           "_atom_site.label_atom_id\n_atom_site.label_alt_id\n_atom_site.label_comp_id\n"
+           "_atom_site.label_asym_id\n_atom_site.label_entity_id\n_atom_site.label_seq_id\n"
+           "_atom_site.pdbx_PDB_ins_code\n_atom_site.Cartn_x\n_atom_site.Cartn_y\n_atom_site.Cartn_z\n"
+           "_atom_site.occupancy\n_atom_site.B_iso_or_equiv\n_atom_site.auth_seq_id\n"
+           "_atom_site.auth_asym_id\n_atom_site.pdbx_PDB_model_num\n"
+           "ATOM " + serial + " N N . LYS A 1 1 ? 1.0 2.0 3.0 1 10.0 " + auth_seq_id + " A 1\n";
+  };
+  const std::string path = dir + "/x.cif";
+  test::write_file(path, cif("1", "4444444444"));
+  expect_input_error([&] { read_structures(path); }, path, "_atom_site.auth_seq_id: the integer in '4444444444' is out of range");
+  test::write_file(path, cif("1", "2147483648"));
+  expect_input_error([&] { read_structures(path); }, path, "_atom_site.auth_seq_id");
+  test::write_file(path, cif("-2147483649", "1"));
+  expect_input_error([&] { read_structures(path); }, path, "_atom_site.id");
+  for (const char* edge : {"2147483647", "-2147483648"}) {
+    test::write_file(path, cif("1", edge));
+    const std::vector<Structure> s = read_structures(path);
+    ASSERT_EQ(s.size(), 1u) << edge;
+    EXPECT_EQ(s[0].atoms.size(), 1u) << edge;
+  }
+}
+
 TEST(Robustness, HugeCoordinatesAreRefusedBeforeAllocating) {
   const std::string dir = test::scratch_dir("rob_huge");
   std::vector<std::string> pdb = lines_of(test::read_file(test::data("zinc_fingers/1znf.pdb")));
@@ -423,6 +451,29 @@ TEST(Robustness, FuzzRegressionsStayFixed) {
       };
       if (name == "dx") {
         clean([&] { parse_opendx(bytes, input.path().string()); });
+        continue;
+      }
+      if (name == "cli") {
+        // fuzz_cli's input is an argument vector, one argument a line; here it is given to the
+        // real binary (run in a scratch folder, under a time limit), which must end with its
+        // result or with "surfdiff: error: ..." and exit 1 or CLI11's code (100-127), never a
+        // signal, a timeout or a sanitizer's exit status.
+        std::vector<std::string> argv = {"timeout", "300", "env", "-C", dir, test::surfdiff_binary()};
+        std::string arg;
+        for (const char c : bytes) {
+          if (c == '\n') argv.push_back(arg), arg.clear();
+          else if (c != '\0') arg.push_back(c);  // argv cannot hold a NUL; fuzz_cli keeps it
+        }
+        if (!arg.empty()) argv.push_back(arg);
+        const test::CommandResult r = test::run(argv);
+        const bool refused = r.exit_code == 1 || (r.exit_code >= 100 && r.exit_code < 124);
+        EXPECT_TRUE(r.exit_code == 0 || refused) << "exit " << r.exit_code << ":\n" << r.out;
+        if (refused) {
+          const std::vector<std::string> lines = lines_of(r.out);
+          EXPECT_TRUE(std::any_of(lines.begin(), lines.end(),
+                                  [](const std::string& l) { return l.rfind("surfdiff: error: ", 0) == 0; }))
+              << r.out;
+        }
         continue;
       }
       const std::map<std::string, std::string> ext = {{"pdb", ".pdb"}, {"mmcif", ".cif"}, {"pqr", ".pqr"},

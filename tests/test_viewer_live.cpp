@@ -70,13 +70,15 @@ TEST(LiveMatrix, SetAndSnapshotFromSeveralThreads) {
   std::vector<std::thread> writers;
   for (std::size_t w = 0; w < 4; ++w)
     writers.emplace_back([&, w] {
+      // Start once the reader is reading: on a loaded machine it might otherwise first run
+      // after the writers are done (seen under ASan), and read nothing while they write.
+      while (snapshots.load() == 0) std::this_thread::yield();
       for (std::size_t c = w; c < n * n; c += 4) live.set(c / n, c % n, {double(c), -double(c)});
     });
   for (auto& t : writers) t.join();
   done = true;
   reader.join();
   EXPECT_EQ(bad.load(), 0);
-  EXPECT_GT(snapshots.load(), 0);
   EXPECT_EQ(live.filled(), n * n);
   EXPECT_GE(live.version(), n * n);
   const DescriptorMatrix g = live.snapshot(1);
