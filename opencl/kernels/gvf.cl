@@ -32,6 +32,25 @@ inline int lane_sum16(int16 x) {
   return c.x + c.y;
 }
 
+// The masks of one work-item's 16 nodes.
+typedef struct {
+  int16 xm, xp, ym, yp, zm, zp;
+  float16 step;  // dt, or 0 at a fixed node
+} GvfMasks;
+
+inline GvfMasks gvf_masks(__global const uchar* flags, int n, float dt) {
+  const int16 f = convert_int16(*(__global const uchar16*)(flags + n));
+  GvfMasks m;
+  m.xm = (f & GVF_HAS_XM) != 0;
+  m.xp = (f & GVF_HAS_XP) != 0;
+  m.ym = (f & GVF_HAS_YM) != 0;
+  m.yp = (f & GVF_HAS_YP) != 0;
+  m.zm = (f & GVF_HAS_ZM) != 0;
+  m.zp = (f & GVF_HAS_ZP) != 0;
+  m.step = select((float16)(dt), (float16)(0.0f), (f & GVF_FIXED) != 0);
+  return m;
+}
+
 // The neighbour bits of every node (GVF_FIXED is added by gvf_init). 3D launch over the
 // lattice, rounded up.
 __kernel void gvf_flags(int nx, int ny, int nz, __global uchar* flags) {
@@ -99,9 +118,8 @@ __kernel void gvf_init(__global const float* density_source, __global const ucha
 
   const int n = (int)get_global_id(0) * 16;
   const int16 fl = convert_int16(*(__global const uchar16*)(flags + n));
-  const int16 xm = (fl & GVF_HAS_XM) != 0, xp = (fl & GVF_HAS_XP) != 0;
-  const int16 ym = (fl & GVF_HAS_YM) != 0, yp = (fl & GVF_HAS_YP) != 0;
-  const int16 zm = (fl & GVF_HAS_ZM) != 0, zp = (fl & GVF_HAS_ZP) != 0;
+  const GvfMasks m = gvf_masks(flags, n, 0.0f);
+  const int16 xm = m.xm, xp = m.xp, ym = m.ym, yp = m.yp, zm = m.zm, zp = m.zp;
   const int16 bs = border16(active_source + pad, n, nx, nxny, xm, xp, ym, yp, zm, zp);
   const int16 bt = border16(active_target + pad, n, nx, nxny, xm, xp, ym, yp, zm, zp);
   const float16 zero = (float16)(0.0f);
@@ -146,25 +164,6 @@ __kernel void gvf_init(__global const float* density_source, __global const ucha
   if (get_local_id(0) == 0)
     for (int c = 0; c < 3; ++c)
       if (group_counts[c]) atomic_add(&counts[c], group_counts[c]);
-}
-
-// The masks of one work-item's 16 nodes.
-typedef struct {
-  int16 xm, xp, ym, yp, zm, zp;
-  float16 step;  // dt, or 0 at a fixed node
-} GvfMasks;
-
-inline GvfMasks gvf_masks(__global const uchar* flags, int n, float dt) {
-  const int16 f = convert_int16(*(__global const uchar16*)(flags + n));
-  GvfMasks m;
-  m.xm = (f & GVF_HAS_XM) != 0;
-  m.xp = (f & GVF_HAS_XP) != 0;
-  m.ym = (f & GVF_HAS_YM) != 0;
-  m.yp = (f & GVF_HAS_YP) != 0;
-  m.zm = (f & GVF_HAS_ZM) != 0;
-  m.zp = (f & GVF_HAS_ZP) != 0;
-  m.step = select((float16)(dt), (float16)(0.0f), (f & GVF_FIXED) != 0);
-  return m;
 }
 
 // One Jacobi step of Eq. 5 for nodes n … n+15 (n a multiple of 16) of the plane p (already
