@@ -20,8 +20,9 @@ foreach(src IN LISTS SURFDIFF_TESTS)
   add_executable(${name} "${src}")
   target_link_libraries(${name} PRIVATE surfdiff_test_support GTest::gtest_main)
   add_dependencies(${name} surfdiff)
-  # Labels that scripts/test-sanitized leaves out (docs/robustness.md says why): "mpi", the
-  # tests that run surfdiff-mpi under mpirun; "glwindow", the viewer tests (GLFW windows on Xvfb).
+  # Labels that scripts/test-sanitized runs with tests/sanitized/keep_loaded preloaded
+  # (docs/robustness.md says why): "mpi", the tests that run surfdiff-mpi under mpirun;
+  # "glwindow", the viewer tests (GLFW windows on Xvfb).
   set(properties TIMEOUT 600)
   if(name STREQUAL "test_mpi")
     list(APPEND properties LABELS mpi)
@@ -30,6 +31,15 @@ foreach(src IN LISTS SURFDIFF_TESTS)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endforeach()
+
+# The sanitized run's LD_PRELOAD library (tests/sanitized/keep_loaded.c). It is built without the
+# sanitizer flags: a preloaded library that needed libasan would load before it.
+if(SURFDIFF_SANITIZE)
+  add_library(surfdiff_keep_loaded SHARED sanitized/keep_loaded.c)
+  set_property(TARGET surfdiff_keep_loaded PROPERTY COMPILE_OPTIONS -Wall -Wextra)
+  set_property(TARGET surfdiff_keep_loaded PROPERTY LINK_OPTIONS "")
+  target_link_libraries(surfdiff_keep_loaded PRIVATE ${CMAKE_DL_LIBS})
+endif()
 
 # The installed package and an example program that embeds surfdiff's nodes with its own.
 add_test(NAME embedding_example

@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "graph/pair_chain.hpp"
 #include "opencl/context.hpp"
 #include "test_support.hpp"
 
@@ -16,7 +17,9 @@ TEST(OpenCL, ListsDevicesAndChoosesByTypeOrNumber) {
   EXPECT_EQ(ocl::choose_device("0").device_id, all[0].device_id);
   bool has_cpu = false, has_gpu = false;
   for (const auto& d : all) (d.gpu ? has_gpu : has_cpu) = true;
-  if (has_cpu) EXPECT_FALSE(ocl::choose_device("cpu").gpu);
+  if (has_cpu) {
+    EXPECT_FALSE(ocl::choose_device("cpu").gpu);
+  }
   if (!has_gpu) {
     try {
       ocl::choose_device("gpu");
@@ -74,6 +77,40 @@ TEST(OpenCL, EveryShippedKernelBuilds) {
   EXPECT_NO_THROW(ctx->kernel("gaussian_density.cl", "gaussian_density"));
   EXPECT_NO_THROW(ctx->kernel("regularisation.cl", "regularise_step"));
   EXPECT_THROW(ocl::kernel_source("nonexistent.cl"), ocl::Error);
+}
+
+// Every OpenCL object retains its context (OpenCL 1.2 §4.4: the reference count is "for
+// identifying memory leaks"), so a pair that left a buffer, kernel or queue behind would raise
+// CL_CONTEXT_REFERENCE_COUNT run after run. The sanitized run cannot see such a leak: PoCL's
+// allocations are suppressed there (scripts/lsan-suppressions.txt says why).
+TEST(OpenCL, ObjectsAreReleased) {
+  auto ctx = ocl::Context::create("auto");
+  const auto references = [&] {
+    cl_uint n = 0;
+    EXPECT_EQ(clGetContextInfo(ctx->context(), CL_CONTEXT_REFERENCE_COUNT, sizeof n, &n, nullptr), CL_SUCCESS);
+    return n;
+  };
+  const cl_uint at_start = references();
+  PairOptions o;
+  o.density.spacing = 1.5f;
+  const Structure s = read_structures(test::data("pqr_electrostatics/2LZT-ASH66.pqr")).at(0);
+  const Structure t = read_structures(test::data("pqr_electrostatics/2LZT-ASP66.pqr")).at(0);
+  const auto run_pair = [&] {
+    const MemberProducts ms = prepare_member(s, o, "", ctx.get());
+    const MemberProducts mt = prepare_member(t, o, "", ctx.get());
+    const PairResult r = compare_pair(ms, mt, o, ctx.get());
+    EXPECT_GT(r.global.mapped_area, 0.0);
+  };
+  run_pair();  // builds and caches the programs: each holds one reference
+  const cl_uint after_one = references();
+  EXPECT_GT(after_one, at_start) << "the cached programs should hold the context";
+  for (int i = 0; i < 2; ++i) run_pair();
+  EXPECT_EQ(references(), after_one) << "a pair left OpenCL objects behind";
+  {
+    auto forked = ctx->fork();  // a second queue, released with its Context
+    EXPECT_EQ(references(), after_one + 1);
+  }
+  EXPECT_EQ(references(), after_one);
 }
 
 TEST(OpenCLCommandLine, DevicesListsThePlatform) {
