@@ -23,6 +23,7 @@
 #include <utility>
 
 #include "nodes/error.hpp"
+#include "nodes/gemmi_guards.hpp"
 
 namespace fs = std::filesystem;
 
@@ -393,43 +394,6 @@ std::vector<Structure> convert(const gemmi::Structure& gst, const std::string& p
   return out;
 }
 
-// gemmi converts many mmCIF values to int (sequence numbers, ids, charges, counts) with
-// gemmi::string_to_int, which accumulates the leading digits without an overflow check (signed
-// overflow, undefined behaviour, for e.g. an auth_seq_id of 4444444444). Any value whose
-// leading integer, read the way string_to_int reads it (spaces, a sign, digits), does not fit
-// an int is refused before the document is converted; an integer that long is not a sequence
-// number, an id or a count in any real file.
-void refuse_integers_beyond_int(const gemmi::cif::Block& block, const std::string& path) {
-  const auto check = [&](const std::string& tag, const std::string& value) {
-    std::size_t i = 0;
-    while (i < value.size() && (value[i] == ' ' || value[i] == '\t')) ++i;
-    const bool negative = i < value.size() && value[i] == '-';
-    if (i < value.size() && (value[i] == '-' || value[i] == '+')) ++i;
-    unsigned long long magnitude = 0;
-    const unsigned long long limit = negative ? 2147483648ull : 2147483647ull;
-    for (; i < value.size() && value[i] >= '0' && value[i] <= '9'; ++i) {
-      magnitude = magnitude * 10 + unsigned(value[i] - '0');
-      if (magnitude > limit) {
-        std::string shown = value.substr(0, 24) + (value.size() > 24 ? "..." : "");
-        for (char& c : shown)
-          if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = '?';
-        throw InputError(path, tag + ": the integer in '" + shown + "' is out of range (beyond 32 bits)");
-      }
-    }
-  };
-  for (const gemmi::cif::Item& item : block.items) {
-    if (item.type == gemmi::cif::ItemType::Pair) {
-      check(item.pair[0], item.pair[1]);
-    } else if (item.type == gemmi::cif::ItemType::Loop) {
-      const gemmi::cif::Loop& loop = item.loop;
-      const std::size_t width = loop.tags.size();
-      for (std::size_t v = 0; width > 0 && v < loop.values.size(); ++v) check(loop.tags[v % width], loop.values[v]);
-    } else if (item.type == gemmi::cif::ItemType::Frame) {
-      refuse_integers_beyond_int(item.frame, path);
-    }
-  }
-}
-
 std::vector<Structure> read_with_gemmi(const std::string& path, const std::string& text,
                                        const std::vector<std::string>& lines, Format format,
                                        const StructureOptions& options) {
@@ -441,9 +405,11 @@ std::vector<Structure> read_with_gemmi(const std::string& path, const std::strin
     if (records == 0) throw InputError(path, "no ATOM/HETATM records");
   }
   try {
-    if (format == Format::Pdb)
-      gst = gemmi::read_pdb_from_memory(text.data(), text.size(), path);
-    else {
+    if (format == Format::Pdb) {
+      const std::optional<std::string> padded = pad_connection_records(text);
+      const std::string& pdb = padded ? *padded : text;
+      gst = gemmi::read_pdb_from_memory(pdb.data(), pdb.size(), path);
+    } else {
       const gemmi::cif::Document doc = gemmi::cif::read_memory(text.data(), text.size(), path.c_str());
       for (const gemmi::cif::Block& block : doc.blocks) refuse_integers_beyond_int(block, path);
       gst = gemmi::make_structure(doc);

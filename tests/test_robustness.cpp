@@ -23,6 +23,7 @@
 
 #include "nodes/dcd.hpp"
 #include "nodes/error.hpp"
+#include "nodes/gemmi_guards.hpp"
 #include "nodes/opendx.hpp"
 #include "nodes/structure.hpp"
 #include "nodes/trajectory.hpp"
@@ -183,6 +184,49 @@ TEST(Robustness, MmcifIntegersBeyond32BitsAreRefusedByTag) {
     const std::vector<Structure> s = read_structures(path);
     ASSERT_EQ(s.size(), 1u) << edge;
     EXPECT_EQ(s[0].atoms.size(), 1u) << edge;
+  }
+}
+
+// fuzz_pdb: gemmi reads a LINK record's distance from columns 74-78 once the line (with its
+// newline) is longer than 73 characters, past the end of a shorter line (regression
+// pdb/short-link-record-gemmi-overflow). Connection records are padded to 80 columns first.
+TEST(Robustness, ShortConnectionRecordsArePaddedBeforeGemmi) {
+  const std::string pad5(5, ' ');
+  const std::string link73 = "LINK         ZN    ZN A 101                 SG  CYS A   3     1555   1555";
+  ASSERT_EQ(link73.size(), 73u);
+  const std::string text = "ATOM      1  N   CYS A   3      10.000  10.000  10.000  1.00  0.00           N\n" +
+                           link73 + "\r\n" + "ssbond   1 CYS A    3    CYS A   26\n" +
+                           "CISPEP   1 GLY A  10    PRO A  11          0       -1.23\n" +
+                           "LINKR" + std::string(75, 'x') + "\n" + "SSBON\n" + "LIN";
+  const std::optional<std::string> padded = pad_connection_records(text);
+  ASSERT_TRUE(padded.has_value());
+  const std::vector<std::string> in = lines_of(text), out = lines_of(*padded);
+  ASSERT_EQ(out.size(), in.size());
+  EXPECT_EQ(out[0], in[0]);                                        // ATOM: untouched
+  EXPECT_EQ(out[1], link73 + std::string(7, ' ') + "\r");          // CR kept after the padding
+  EXPECT_EQ(out[2].size(), 80u);                                   // lower case matches too
+  EXPECT_EQ(out[2].substr(0, in[2].size()), in[2]);
+  EXPECT_EQ(out[3].size(), 80u);                                   // CISPEP
+  EXPECT_EQ(out[4], in[4]);                                        // already 80 columns
+  EXPECT_EQ(out[5], "SSBON" + std::string(75, ' '));
+  EXPECT_EQ(out[6], "LIN");                                        // not a record name
+  EXPECT_EQ(padded->back(), 'N');                                  // no newline added at the end
+  EXPECT_FALSE(pad_connection_records("ATOM\nHETATM\nLINK" + std::string(76, ' ') + "\n").has_value());
+
+  // A real file with a short LINK record reads as it does without one.
+  const std::string dir = test::scratch_dir("rob_short_link");
+  const std::string original = test::read_file(test::data("zinc_fingers/1znf.pdb"));
+  std::vector<std::string> lines = lines_of(original);
+  const auto first_atom = std::find_if(lines.begin(), lines.end(), [](const std::string& l) { return is_atom_line(l); });
+  lines.insert(first_atom, link73.substr(0, 74 - 1 - 3) + "2.0");  // 73 characters, distance cut
+  test::write_file(dir + "/link.pdb", join(lines));
+  test::write_file(dir + "/plain.pdb", original);
+  const Structure with_link = read_structures(dir + "/link.pdb").at(0);
+  const Structure plain = read_structures(dir + "/plain.pdb").at(0);
+  ASSERT_EQ(with_link.atoms.size(), plain.atoms.size());
+  for (std::size_t i = 0; i < plain.atoms.size(); ++i) {
+    EXPECT_EQ(with_link.atoms[i].name, plain.atoms[i].name);
+    EXPECT_EQ(with_link.atoms[i].position.x, plain.atoms[i].position.x);
   }
 }
 
