@@ -1,11 +1,14 @@
 // surfdiff: compares molecular surfaces of protein ensembles (see README.md).
 #include <cstdio>
 #include <exception>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.hpp"
+#include "apps/options.hpp"
 #include "nodes/error.hpp"
 #include "opencl/error.hpp"
 
@@ -26,6 +29,10 @@ int main(int argc, char** argv) {
     // One line, like every other error (CLI11 would add a second "Run with --help" line).
     std::fprintf(stderr, "surfdiff: error: %s (see --help)\n", e.what());
     return e.get_exit_code();
+  } catch (const std::out_of_range& e) {
+    const std::string message = surfdiff::app::out_of_range_message(std::vector<std::string>(argv + 1, argv + argc), e);
+    std::fprintf(stderr, "surfdiff: error: %s (see --help)\n", message.c_str());
+    return static_cast<int>(CLI::ExitCodes::ConversionError);
   }
   try {
     return surfdiff::app::run_selected(app);

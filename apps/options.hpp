@@ -2,7 +2,9 @@
 #pragma once
 
 #include <memory>
+#include <exception>
 #include <string>
+#include <vector>
 
 #include "graph/ensemble.hpp"
 #include "graph/pair_chain.hpp"
@@ -65,5 +67,11 @@ std::shared_ptr<ocl::Context> opencl_context(const std::string& device);
 // Milliseconds since `start` (steady clock).
 double ms_since(double start);
 double now_ms();
+
+// CLI11 (2.3) converts a flag's value ("--no-align=N") with std::stoll and lets std::out_of_range
+// escape CLI::App::parse for a number beyond 64 bits. The one-line message for that case, naming
+// the argument: "--no-align: the value '588...' is out of range"; without such an argument,
+// "the command line: <what>".
+std::string out_of_range_message(const std::vector<std::string>& args, const std::exception& e);
 
 }  // namespace surfdiff::app

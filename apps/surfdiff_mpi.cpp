@@ -65,6 +65,11 @@ int main(int argc, char** argv) {
     const int code = mpi.rank() == 0 ? app.exit(e) : (e.get_exit_code() == 0 ? 0 : 2);
     if (code != 0) MpiSession::abort(code);
     return 0;
+  } catch (const std::out_of_range& e) {
+    if (mpi.rank() == 0)
+      std::fprintf(stderr, "surfdiff-mpi: error: %s (see --help)\n",
+                   app::out_of_range_message(std::vector<std::string>(argv + 1, argv + argc), e).c_str());
+    MpiSession::abort(static_cast<int>(CLI::ExitCodes::ConversionError));
   }
   try {
     return run(a, mpi);

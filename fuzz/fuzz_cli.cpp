@@ -1,5 +1,6 @@
 // libFuzzer target: the surfdiff command line (every subcommand's parser, then option validation).
 #include <algorithm>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -30,11 +31,15 @@ std::vector<std::string> arguments(const std::uint8_t* data, std::size_t size) {
 
 // CLI11 wants argv in reverse order for parse(std::vector<std::string>&).
 void parse(CLI::App& app, std::vector<std::string> args) {
+  const std::vector<std::string> given = args;
   std::reverse(args.begin(), args.end());
   try {
     app.parse(args);
   } catch (const CLI::ParseError&) {
     // Rejected command lines (and --help, --version) end here; main() turns them into app.exit().
+  } catch (const std::out_of_range& e) {
+    // A flag's value beyond 64 bits (CLI11's stoll): main() reports it the same way.
+    if (surfdiff::app::out_of_range_message(given, e).empty()) std::abort();
   }
 }
 

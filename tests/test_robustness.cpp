@@ -337,6 +337,9 @@ TEST(Robustness, ParametersOutOfRangeNameTheOption) {
       {{"--cutoff", "0"}, "--cutoff"},            {{"--radius-scale", "-1"}, "--radius-scale"},
       {{"--align-atoms", "sidechains"}, "--align-atoms"}, {{"--spacing", "nan"}, "--spacing"},
       {{"--iso", "1e400"}, "--iso"},              {{"--spacing", "abc"}, "--spacing"},  // CLI11's own parse error
+      // A flag's value beyond 64 bits: CLI11's stoll throws std::out_of_range out of parse
+      // (fuzz_cli, regression cli/flag-value-beyond-64-bits-cli11-stoll).
+      {{"--no-align=58888888888888888888888888"}, "--no-align"},
   };
   for (const Case& c : pair_cases) {
     std::vector<std::string> argv = {"pair", s, t, "-o", dir + "/out"};
