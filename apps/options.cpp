@@ -3,6 +3,7 @@
 #include <chrono>
 #include <filesystem>
 #include <mutex>
+#include <stdexcept>
 
 #include <CLI/CLI.hpp>
 
@@ -139,16 +140,17 @@ double now_ms() {
 double ms_since(double start) { return now_ms() - start; }
 
 std::string out_of_range_message(const std::vector<std::string>& args, const std::exception& e) {
+  // The argument whose value std::stoll, the conversion CLI11 uses, refuses as out of range.
   for (const std::string& a : args) {
     const std::size_t eq = a.find('=');
     if (a.size() < 2 || a[0] != '-' || eq == std::string::npos) continue;
     const std::string value = a.substr(eq + 1);
-    std::size_t i = (!value.empty() && (value[0] == '-' || value[0] == '+')) ? 1 : 0;
-    const std::size_t digits_from = i;
-    while (i < value.size() && value[i] >= '0' && value[i] <= '9') ++i;
-    if (i == value.size() && i - digits_from > 18) {
-      std::string shown = value.substr(0, 24) + (value.size() > 24 ? "..." : "");
-      return a.substr(0, eq) + ": the value '" + shown + "' is out of range";
+    try {
+      (void)std::stoll(value);
+    } catch (const std::out_of_range&) {
+      return a.substr(0, eq) + ": the value '" + value.substr(0, 24) + (value.size() > 24 ? "..." : "") +
+             "' is out of range";
+    } catch (const std::invalid_argument&) {
     }
   }
   return std::string("the command line: ") + e.what();

@@ -38,8 +38,7 @@ typedef struct {
   float16 step;  // dt, or 0 at a fixed node
 } GvfMasks;
 
-inline GvfMasks gvf_masks(__global const uchar* flags, int n, float dt) {
-  const int16 f = convert_int16(*(__global const uchar16*)(flags + n));
+inline GvfMasks gvf_masks_of(int16 f, float dt) {
   GvfMasks m;
   m.xm = (f & GVF_HAS_XM) != 0;
   m.xp = (f & GVF_HAS_XP) != 0;
@@ -49,6 +48,10 @@ inline GvfMasks gvf_masks(__global const uchar* flags, int n, float dt) {
   m.zp = (f & GVF_HAS_ZP) != 0;
   m.step = select((float16)(dt), (float16)(0.0f), (f & GVF_FIXED) != 0);
   return m;
+}
+
+inline GvfMasks gvf_masks(__global const uchar* flags, int n, float dt) {
+  return gvf_masks_of(convert_int16(*(__global const uchar16*)(flags + n)), dt);
 }
 
 // The neighbour bits of every node (GVF_FIXED is added by gvf_init). 3D launch over the
@@ -118,7 +121,7 @@ __kernel void gvf_init(__global const float* density_source, __global const ucha
 
   const int n = (int)get_global_id(0) * 16;
   const int16 fl = convert_int16(*(__global const uchar16*)(flags + n));
-  const GvfMasks m = gvf_masks(flags, n, 0.0f);
+  const GvfMasks m = gvf_masks_of(fl, 0.0f);
   const int16 xm = m.xm, xp = m.xp, ym = m.ym, yp = m.yp, zm = m.zm, zp = m.zp;
   const int16 bs = border16(active_source + pad, n, nx, nxny, xm, xp, ym, yp, zm, zp);
   const int16 bt = border16(active_target + pad, n, nx, nxny, xm, xp, ym, yp, zm, zp);
