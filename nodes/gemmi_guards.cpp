@@ -3,29 +3,48 @@
 
 #include <gemmi/cifdoc.hpp>
 
+#include <algorithm>
 #include <cstddef>
 
 #include "nodes/error.hpp"
 
 namespace surfdiff {
 
+namespace {
+
+// gemmi's is_space: the bytes 9-13 and 32.
+bool is_gemmi_space(char c) { return c == ' ' || (c >= '\t' && c <= '\r'); }
+
+// Whether p[0..n), read the way gemmi::string_to_int reads it (spaces, a sign, then digits; it
+// stops at anything else), holds an integer that does not fit an int.
+bool leading_integer_beyond_int(const char* p, std::size_t n) {
+  std::size_t i = 0;
+  while (i < n && is_gemmi_space(p[i])) ++i;
+  const bool negative = i < n && p[i] == '-';
+  if (i < n && (p[i] == '-' || p[i] == '+')) ++i;
+  const unsigned long long limit = negative ? 2147483648ull : 2147483647ull;
+  unsigned long long magnitude = 0;
+  for (; i < n && p[i] >= '0' && p[i] <= '9'; ++i) {
+    magnitude = magnitude * 10 + unsigned(p[i] - '0');
+    if (magnitude > limit) return true;
+  }
+  return false;
+}
+
+// At most `width` bytes of `text` for a message, other than printable ASCII shown as '?'.
+std::string shown(const std::string& text, std::size_t width) {
+  std::string out = text.substr(0, width) + (text.size() > width ? "..." : "");
+  for (char& c : out)
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = '?';
+  return out;
+}
+
+}  // namespace
+
 void refuse_integers_beyond_int(const gemmi::cif::Block& block, const std::string& path) {
   const auto check = [&](const std::string& tag, const std::string& value) {
-    std::size_t i = 0;
-    while (i < value.size() && (value[i] == ' ' || value[i] == '\t')) ++i;
-    const bool negative = i < value.size() && value[i] == '-';
-    if (i < value.size() && (value[i] == '-' || value[i] == '+')) ++i;
-    unsigned long long magnitude = 0;
-    const unsigned long long limit = negative ? 2147483648ull : 2147483647ull;
-    for (; i < value.size() && value[i] >= '0' && value[i] <= '9'; ++i) {
-      magnitude = magnitude * 10 + unsigned(value[i] - '0');
-      if (magnitude > limit) {
-        std::string shown = value.substr(0, 24) + (value.size() > 24 ? "..." : "");
-        for (char& c : shown)
-          if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = '?';
-        throw InputError(path, tag + ": the integer in '" + shown + "' is out of range (beyond 32 bits)");
-      }
-    }
+    if (leading_integer_beyond_int(value.data(), value.size()))
+      throw InputError(path, tag + ": the integer in '" + shown(value, 24) + "' is out of range (beyond 32 bits)");
   };
   for (const gemmi::cif::Item& item : block.items) {
     if (item.type == gemmi::cif::ItemType::Pair) {
@@ -43,19 +62,21 @@ void refuse_integers_beyond_int(const gemmi::cif::Block& block, const std::strin
 namespace {
 
 // gemmi's is_record_type: the first four bytes, each compared with bit 0x20 (case) cleared.
-bool is_connection_record(const char* p, std::size_t n) {
+bool is_record(const char* p, std::size_t n, const char* record) {
   if (n < 4) return false;
-  const auto is = [&](const char* r) {
-    for (int i = 0; i < 4; ++i)
-      if ((static_cast<unsigned char>(p[i]) & ~0x20u) != static_cast<unsigned char>(r[i])) return false;
-    return true;
-  };
-  return is("LINK") || is("SSBO") || is("CISP");
+  for (int i = 0; i < 4; ++i)
+    if ((static_cast<unsigned char>(p[i]) & ~0x20u) != static_cast<unsigned char>(record[i])) return false;
+  return true;
+}
+
+// The records gemmi reads at columns a shorter line does not have.
+bool is_padded_record(const char* p, std::size_t n) {
+  return is_record(p, n, "LINK") || is_record(p, n, "SSBO") || is_record(p, n, "CISP") || is_record(p, n, "DBRE");
 }
 
 }  // namespace
 
-std::optional<std::string> pad_connection_records(const std::string& text) {
+std::optional<std::string> pad_short_records(const std::string& text) {
   constexpr std::size_t width = 80;
   std::optional<std::string> out;
   std::size_t pos = 0;
@@ -65,7 +86,7 @@ std::optional<std::string> pad_connection_records(const std::string& text) {
     std::size_t content_end = nl == std::string::npos ? text.size() : nl;
     if (content_end > pos && text[content_end - 1] == '\r') --content_end;
     const std::size_t len = content_end - pos;
-    if (len < width && is_connection_record(text.data() + pos, len)) {
+    if (len < width && is_padded_record(text.data() + pos, len)) {
       if (!out) {
         out.emplace();
         out->reserve(text.size() + 1024);
@@ -80,6 +101,31 @@ std::optional<std::string> pad_connection_records(const std::string& text) {
     pos = next;
   }
   return out;
+}
+
+void refuse_pdb_integers_beyond_int(const std::string& text, const std::string& path) {
+  // gemmi: DBREF2 when the sixth byte is '2'; seqBegin read_int(line+45, 10), seqEnd
+  // read_int(line+57, 10).
+  struct Field { std::size_t begin; const char* columns; };
+  constexpr Field fields[] = {{45, "46-55"}, {57, "58-67"}};
+  std::size_t pos = 0, line = 1;
+  while (pos < text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    const std::size_t end = nl == std::string::npos ? text.size() : nl;
+    const std::size_t len = end - pos;
+    if (len > 5 && text[pos + 5] == '2' && is_record(text.data() + pos, len, "DBRE")) {
+      for (const Field& f : fields) {
+        if (f.begin >= len) continue;
+        const std::size_t n = std::min<std::size_t>(10, len - f.begin);
+        if (leading_integer_beyond_int(text.data() + pos + f.begin, n))
+          throw InputError(path, "line " + std::to_string(line) + ": DBREF2 record: the sequence number '" +
+                                     shown(text.substr(pos + f.begin, n), 10) + "' in columns " + f.columns +
+                                     " is out of range (beyond 32 bits)");
+      }
+    }
+    pos = end + 1;
+    ++line;
+  }
 }
 
 }  // namespace surfdiff

@@ -21,12 +21,23 @@ namespace surfdiff {
 // int; an integer that long is not a sequence number, an id or a count in any real file.
 void refuse_integers_beyond_int(const gemmi::cif::Block& block, const std::string& path);
 
-// gemmi's PDB reader takes a LINK record's distance from columns 74-78 (and an SSBOND record's
-// likewise) once the line is longer than 73 characters, so a line of 74-79 characters is read
-// past its end (a heap overflow in fast_float). Returns the text with every LINK, SSBOND and
-// CISPEP record (matched as gemmi matches them: the first four letters, any case) shorter than
-// 80 columns padded with spaces to 80, the line ending kept; std::nullopt when no record needs
-// it. Blank columns mean "not given" to gemmi, and surfdiff uses no connection record.
-std::optional<std::string> pad_connection_records(const std::string& pdb_text);
+// gemmi's PDB reader reads some fields at fixed columns whether or not the line reaches them:
+// a LINK record's distance from columns 74-78 (and an SSBOND record's likewise) once the line is
+// longer than 73 characters, so a line of 74-79 characters is read past the end of its string (a
+// heap overflow in fast_float); a DBREF2 record's sequence numbers from columns 46-55 and 58-67
+// however short the line, so a short one is read from what an earlier, longer line left in
+// gemmi's line buffer. Returns the text with every LINK, SSBOND, CISPEP and DBREF record (matched
+// as gemmi matches them: the first four letters, any case) shorter than 80 columns padded with
+// spaces to 80, the line ending kept; std::nullopt when no record needs it. Blank columns mean
+// "not given" to gemmi, and surfdiff uses neither connection nor database-reference records.
+std::optional<std::string> pad_short_records(const std::string& pdb_text);
+
+// A DBREF2 record's sequence numbers are 10 columns wide (46-55, 58-67), and gemmi converts them
+// with string_to_int, which has no overflow check (signed overflow for 9999999999). Throws
+// InputError(path, "line N: DBREF2 record: the sequence number '...' in columns 58-67 is out of
+// range (beyond 32 bits)") for such a field, read the way gemmi reads it (spaces, a sign, digits
+// within the field). Meant for the text pad_short_records returns, where every field is the
+// line's own columns.
+void refuse_pdb_integers_beyond_int(const std::string& pdb_text, const std::string& path);
 
 }  // namespace surfdiff

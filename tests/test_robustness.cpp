@@ -189,16 +189,17 @@ TEST(Robustness, MmcifIntegersBeyond32BitsAreRefusedByTag) {
 
 // fuzz_pdb: gemmi reads a LINK record's distance from columns 74-78 once the line (with its
 // newline) is longer than 73 characters, past the end of a shorter line (regression
-// pdb/short-link-record-gemmi-overflow). Connection records are padded to 80 columns first.
-TEST(Robustness, ShortConnectionRecordsArePaddedBeforeGemmi) {
+// pdb/short-link-record-gemmi-overflow). Connection and DBREF records are padded to 80 columns
+// first.
+TEST(Robustness, ShortRecordsArePaddedBeforeGemmi) {
   const std::string pad5(5, ' ');
   const std::string link73 = "LINK         ZN    ZN A 101                 SG  CYS A   3     1555   1555";
   ASSERT_EQ(link73.size(), 73u);
   const std::string text = "ATOM      1  N   CYS A   3      10.000  10.000  10.000  1.00  0.00           N\n" +
                            link73 + "\r\n" + "ssbond   1 CYS A    3    CYS A   26\n" +
                            "CISPEP   1 GLY A  10    PRO A  11          0       -1.23\n" +
-                           "LINKR" + std::string(75, 'x') + "\n" + "SSBON\n" + "LIN";
-  const std::optional<std::string> padded = pad_connection_records(text);
+                           "LINKR" + std::string(75, 'x') + "\n" + "SSBON\n" + "dbref2 1ABC A\n" + "LIN";
+  const std::optional<std::string> padded = pad_short_records(text);
   ASSERT_TRUE(padded.has_value());
   const std::vector<std::string> in = lines_of(text), out = lines_of(*padded);
   ASSERT_EQ(out.size(), in.size());
@@ -209,9 +210,10 @@ TEST(Robustness, ShortConnectionRecordsArePaddedBeforeGemmi) {
   EXPECT_EQ(out[3].size(), 80u);                                   // CISPEP
   EXPECT_EQ(out[4], in[4]);                                        // already 80 columns
   EXPECT_EQ(out[5], "SSBON" + std::string(75, ' '));
-  EXPECT_EQ(out[6], "LIN");                                        // not a record name
+  EXPECT_EQ(out[6], "dbref2 1ABC A" + std::string(67, ' '));       // DBREF, DBREF1, DBREF2
+  EXPECT_EQ(out[7], "LIN");                                        // not a record name
   EXPECT_EQ(padded->back(), 'N');                                  // no newline added at the end
-  EXPECT_FALSE(pad_connection_records("ATOM\nHETATM\nLINK" + std::string(76, ' ') + "\n").has_value());
+  EXPECT_FALSE(pad_short_records("ATOM\nHETATM\nLINK" + std::string(76, ' ') + "\n").has_value());
 
   // A real file with a short LINK record reads as it does without one.
   const std::string dir = test::scratch_dir("rob_short_link");
@@ -228,6 +230,39 @@ TEST(Robustness, ShortConnectionRecordsArePaddedBeforeGemmi) {
     EXPECT_EQ(with_link.atoms[i].name, plain.atoms[i].name);
     EXPECT_EQ(with_link.atoms[i].position.x, plain.atoms[i].position.x);
   }
+}
+
+// fuzz_pdb: gemmi converts a DBREF2 record's 10-column sequence numbers with string_to_int, which
+// overflows an int for 9999999999 (regression pdb/dbref2-sequence-number-beyond-int-gemmi-overflow),
+// and reads them from a short line's stale buffer (pdb/short-dbref2-record-stale-gemmi-buffer).
+TEST(Robustness, PdbDbref2NumbersBeyond32BitsAreRefused) {
+  const std::string dir = test::scratch_dir("rob_dbref2");
+  const std::string atom = "ATOM      1  N   CYS A   3      10.000  10.000  10.000  1.00  0.00           N\n";
+  const std::string dbref1 = "DBREF1 1ABC A    1   100  UNP                  EXAMPLE_HUMAN\n";
+  // DBREF2: seqBegin in columns 46-55, seqEnd in 58-67.
+  const auto dbref2 = [](const std::string& begin, const std::string& end) {
+    return "DBREF2 1ABC A     P12345" + std::string(21, ' ') + begin + "  " + end + "\n";
+  };
+  const std::string path = dir + "/x.pdb";
+  test::write_file(path, dbref1 + dbref2("         1", "9999999999") + atom);
+  expect_input_error([&] { read_structures(path); }, path,
+                     "line 2: DBREF2 record: the sequence number '9999999999' in columns 58-67 is out of range");
+  test::write_file(path, dbref1 + dbref2("2147483648", "       100") + atom);
+  expect_input_error([&] { read_structures(path); }, path, "'2147483648' in columns 46-55");
+  // INT_MAX fits; a digit in column 56 is past the field and not read (as by gemmi).
+  for (const std::string& gap : {std::string("  "), std::string("9 ")}) {
+    test::write_file(path, dbref1 + "DBREF2 1ABC A     P12345" + std::string(21, ' ') + "2147483647" + gap + "2147483647\n" + atom);
+    const std::vector<Structure> s = read_structures(path);
+    ASSERT_EQ(s.size(), 1u) << gap;
+    EXPECT_EQ(s[0].atoms.size(), 1u) << gap;
+  }
+  // A short DBREF2 after a line with digits in those columns: padded, so not read from the stale
+  // line buffer, and the file reads.
+  test::write_file(path, dbref1 + "REMARK 999" + std::string(47, ' ') + "9999999999\n" + "DBREF2 1ABC A\n" + atom);
+  EXPECT_EQ(read_structures(path).at(0).atoms.size(), 1u);
+  // Only DBREF2 holds numbers there: a DBREF1 whose 20-column id code (48-67) is digits reads.
+  test::write_file(path, "DBREF1 1ABC A    1   100  UNP" + std::string(18, ' ') + "99999999999999999999\n" + atom);
+  EXPECT_EQ(read_structures(path).at(0).atoms.size(), 1u);
 }
 
 TEST(Robustness, HugeCoordinatesAreRefusedBeforeAllocating) {
