@@ -38,8 +38,9 @@ void parse(CLI::App& app, std::vector<std::string> args) {
   } catch (const CLI::ParseError&) {
     // Rejected command lines (and --help, --version) end here; main() turns them into app.exit().
   } catch (const std::out_of_range& e) {
-    // A flag's value beyond 64 bits (CLI11's stoll): main() reports it the same way.
-    if (surfdiff::app::out_of_range_message(given, e).empty()) std::abort();
+    // A flag's value beyond 64 bits (CLI11's stoll): main() reports it naming the argument. A
+    // message that cannot name one (its fallback, "the command line: ...") is a finding.
+    if (surfdiff::app::out_of_range_message(given, e).rfind("the command line: ", 0) == 0) std::abort();
   }
 }
 
