@@ -2,9 +2,12 @@
 #include "nodes/gemmi_guards.hpp"
 
 #include <gemmi/cifdoc.hpp>
+#include <gemmi/util.hpp>  // istarts_with
 
 #include <algorithm>
 #include <cstddef>
+#include <string>
+#include <vector>
 
 #include "nodes/error.hpp"
 
@@ -55,6 +58,24 @@ void refuse_integers_beyond_int(const gemmi::cif::Block& block, const std::strin
       for (std::size_t v = 0; width > 0 && v < loop.values.size(); ++v) check(loop.tags[v % width], loop.values[v]);
     } else if (item.type == gemmi::cif::ItemType::Frame) {
       refuse_integers_beyond_int(item.frame, path);
+    }
+  }
+}
+
+void drop_assembly_tables(gemmi::cif::Block& block, const std::string& path) {
+  const std::string prefix = "_pdbx_struct_assembly";
+  for (gemmi::cif::Item& item : block.items) {
+    if (item.type == gemmi::cif::ItemType::Pair) {
+      if (gemmi::istarts_with(item.pair[0], prefix)) item.erase();
+    } else if (item.type == gemmi::cif::ItemType::Loop) {
+      const std::vector<std::string>& tags = item.loop.tags;
+      const auto assembly = [&](const std::string& tag) { return gemmi::istarts_with(tag, prefix); };
+      if (std::none_of(tags.begin(), tags.end(), assembly)) continue;
+      const auto other = std::find_if_not(tags.begin(), tags.end(), assembly);
+      if (other != tags.end())
+        throw InputError(path, "line " + std::to_string(item.line_number) + ": a loop mixes " + prefix +
+                                   " tags with '" + shown(*other, 40) + "'");
+      item.erase();
     }
   }
 }

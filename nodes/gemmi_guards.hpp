@@ -21,6 +21,18 @@ namespace surfdiff {
 // int; an integer that long is not a sequence number, an id or a count in any real file.
 void refuse_integers_beyond_int(const gemmi::cif::Block& block, const std::string& path);
 
+// gemmi's make_structure builds the biological assemblies from the _pdbx_struct_assembly,
+// _pdbx_struct_assembly_gen and _pdbx_struct_assembly_prop tables, and expands every operator
+// range of an oper_expression eagerly (gemmi::parse_operation_expr): "1-2147483647" is two billion
+// strings (minutes and tens of gigabytes, then a signed overflow at INT_MAX), a bound beyond 32
+// bits a signed overflow in gemmi::no_sign_atoi; it also matches every assembly against every
+// generator and property row. surfdiff uses no assemblies, so every pair and loop of the block
+// whose tags begin with _pdbx_struct_assembly (any case, as gemmi matches tags) is erased before
+// make_structure, which then builds none. A loop that mixes such tags with others (not valid
+// mmCIF, and gemmi would still read it) gets InputError(path, "line N: a loop mixes
+// _pdbx_struct_assembly tags with '<tag>'").
+void drop_assembly_tables(gemmi::cif::Block& block, const std::string& path);
+
 // gemmi's PDB reader reads some fields at fixed columns whether or not the line reaches them:
 // a LINK record's distance from columns 74-78 (and an SSBOND record's likewise) once the line is
 // longer than 73 characters, so a line of 74-79 characters is read past the end of its string (a

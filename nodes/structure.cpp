@@ -411,8 +411,11 @@ std::vector<Structure> read_with_gemmi(const std::string& path, const std::strin
       refuse_pdb_integers_beyond_int(pdb, path);
       gst = gemmi::read_pdb_from_memory(pdb.data(), pdb.size(), path);
     } else {
-      const gemmi::cif::Document doc = gemmi::cif::read_memory(text.data(), text.size(), path.c_str());
-      for (const gemmi::cif::Block& block : doc.blocks) refuse_integers_beyond_int(block, path);
+      gemmi::cif::Document doc = gemmi::cif::read_memory(text.data(), text.size(), path.c_str());
+      for (gemmi::cif::Block& block : doc.blocks) {
+        drop_assembly_tables(block, path);
+        refuse_integers_beyond_int(block, path);
+      }
       gst = gemmi::make_structure(doc);
     }
   } catch (const InputError&) {

@@ -19,6 +19,9 @@
 #include <sstream>
 #include <thread>
 
+#include <gemmi/cifdoc.hpp>
+#include <gemmi/cif.hpp>     // cif::read_memory
+#include <gemmi/mmcif.hpp>   // make_structure: what gemmi builds from the assembly tables
 #include <nlohmann/json.hpp>
 
 #include "nodes/dcd.hpp"
@@ -185,6 +188,76 @@ TEST(Robustness, MmcifIntegersBeyond32BitsAreRefusedByTag) {
     ASSERT_EQ(s.size(), 1u) << edge;
     EXPECT_EQ(s[0].atoms.size(), 1u) << edge;
   }
+}
+
+// fuzz_mmcif (by review of where its coverage went): gemmi's make_structure expands every operator
+// range of _pdbx_struct_assembly_gen.oper_expression into strings, two billion for "1-2147483647"
+// (regression mmcif/assembly-operator-range-to-int-max-gemmi-expansion: out of memory in
+// gemmi::impl::parse_operation_expr). surfdiff reads no assemblies: their tables are dropped before
+// make_structure, and the atoms read as without them.
+TEST(Robustness, MmcifAssemblyTablesAreDroppedBeforeGemmi) {
+  const std::string dir = test::scratch_dir("rob_cif_assembly");
+  const std::string atoms =
+      "data_x\nloop_\n_atom_site.group_PDB\n_atom_site.id\n_atom_site.type_symbol\n"
+      "_atom_site.label_atom_id\n_atom_site.label_alt_id\n_atom_site.label_comp_id\n"
+      "_atom_site.label_asym_id\n_atom_site.label_entity_id\n_atom_site.label_seq_id\n"
+      "_atom_site.pdbx_PDB_ins_code\n_atom_site.Cartn_x\n_atom_site.Cartn_y\n_atom_site.Cartn_z\n"
+      "_atom_site.occupancy\n_atom_site.B_iso_or_equiv\n_atom_site.auth_seq_id\n"
+      "_atom_site.auth_asym_id\n_atom_site.pdbx_PDB_model_num\n"
+      "ATOM 1 N N . LYS A 1 1 ? 1.0 2.0 3.0 1 10.0 1 A 1\n"
+      "ATOM 2 C CA . LYS A 1 1 ? 2.4 2.0 3.0 1 10.0 1 A 1\n";
+  const auto oper_list_matrix = [] {  // the twelve tags gemmi needs to read an operator
+    std::string tags;
+    for (int i = 1; i <= 3; ++i)
+      for (int j = 1; j <= 3; ++j) tags += "_pdbx_struct_oper_list.matrix[" + std::to_string(i) + "][" + std::to_string(j) + "]\n";
+    for (int i = 1; i <= 3; ++i) tags += "_pdbx_struct_oper_list.vector[" + std::to_string(i) + "]\n";
+    return tags;
+  };
+  const auto assembly = [&](const std::string& oper_expression) {
+    return "_pdbx_struct_assembly.id 1\n_pdbx_struct_assembly.details author_defined_assembly\n"
+           "_pdbx_struct_assembly.method_details ?\n_pdbx_struct_assembly.oligomeric_details monomeric\n"
+           "_PDBX_STRUCT_ASSEMBLY.oligomeric_count 1\n"  // tags match in any case, in gemmi too
+           "loop_\n_pdbx_struct_assembly_gen.assembly_id\n_pdbx_struct_assembly_gen.oper_expression\n"
+           "_pdbx_struct_assembly_gen.asym_id_list\n1 " + oper_expression + " A\n"
+           "loop_\n_pdbx_struct_oper_list.id\n_pdbx_struct_oper_list.type\n" + oper_list_matrix() +
+           "1 'identity operation' 1 0 0 0 1 0 0 0 1 0 0 0\n2 'identity operation' 1 0 0 0 1 0 0 0 1 0 0 0\n"
+           "3 'identity operation' 1 0 0 0 1 0 0 0 1 0 0 0\n";
+  };
+  // The tables are what gemmi builds assemblies from: unguarded, "(1-3)" is one assembly of three
+  // operators; dropped, there is none, and the operator list (not an assembly table) stays.
+  const std::string small = atoms + assembly("'(1-3)'");
+  gemmi::cif::Document doc = gemmi::cif::read_memory(small.data(), small.size(), "small.cif");
+  const gemmi::Structure unguarded = gemmi::make_structure(doc);
+  ASSERT_EQ(unguarded.assemblies.size(), 1u);
+  ASSERT_EQ(unguarded.assemblies[0].generators.size(), 1u);
+  EXPECT_EQ(unguarded.assemblies[0].generators[0].operators.size(), 3u);
+  drop_assembly_tables(doc.blocks.at(0), "small.cif");
+  EXPECT_TRUE(gemmi::make_structure(doc).assemblies.empty());
+  EXPECT_EQ(doc.blocks.at(0).find("_pdbx_struct_oper_list.", {"id"}).length(), 3);
+
+  const std::string path = dir + "/x.cif";
+  test::write_file(path, atoms);
+  const std::vector<Structure> plain = read_structures(path);
+  ASSERT_EQ(plain.size(), 1u);
+  ASSERT_EQ(plain[0].atoms.size(), 2u);
+  // A range to INT_MAX (an unguarded gemmi needs tens of gigabytes), one whose bound overflows
+  // gemmi::no_sign_atoi, and the regression input itself: read at once, the same atoms.
+  for (const char* oper : {"1-2147483647", "'(1-99999999999)'", "'(1-60)'"}) {
+    SCOPED_TRACE(oper);
+    test::write_file(path, atoms + assembly(oper));
+    const std::vector<Structure> s = read_structures(path);
+    ASSERT_EQ(s.size(), 1u);
+    ASSERT_EQ(s[0].atoms.size(), plain[0].atoms.size());
+    for (std::size_t i = 0; i < s[0].atoms.size(); ++i) EXPECT_EQ(s[0].atoms[i].position, plain[0].atoms[i].position);
+  }
+  const fs::path regression = fs::path(SURFDIFF_SOURCE_DIR) / "tests" / "regressions" / "mmcif" /
+                              "assembly-operator-range-to-int-max-gemmi-expansion";
+  test::write_file(path, test::read_file(regression.string()));
+  EXPECT_EQ(read_structures(path).at(0).atoms.size(), 1u);
+  // A loop that mixes an assembly tag with another category's (not valid mmCIF) is refused.
+  test::write_file(path, atoms + "loop_\n_pdbx_struct_assembly_gen.assembly_id\n_struct_keywords.text\n1 x\n");
+  expect_input_error([&] { read_structures(path); }, path,
+                     "line 23: a loop mixes _pdbx_struct_assembly tags with '_struct_keywords.text'");
 }
 
 // fuzz_pdb: gemmi reads a LINK record's distance from columns 74-78 once the line (with its
