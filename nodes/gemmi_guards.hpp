@@ -1,7 +1,7 @@
 // Inputs that gemmi 0.5.7 (Debian's header-only build, used by nodes/structure.cpp) reads out of
-// bounds or with undefined behaviour, refused or made safe before gemmi sees them. Each guard was
-// found by a fuzzer; its input is kept in tests/regressions/ (README there) and replayed by
-// test_robustness.
+// bounds, with undefined behaviour or without bound on time and memory, refused or made safe
+// before gemmi sees them. Each guard was found by a fuzzer or by review of the gemmi code a fuzzer
+// reached; its input is kept in tests/regressions/ (README there) and replayed by test_robustness.
 #pragma once
 
 #include <optional>
