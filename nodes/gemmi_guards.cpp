@@ -97,8 +97,8 @@ bool is_padded_record(const char* p, std::size_t n) {
 
 }  // namespace
 
-std::optional<std::string> pad_short_records(const std::string& text) {
-  constexpr std::size_t width = 80;
+std::optional<std::string> fit_pdb_lines_for_gemmi(const std::string& text) {
+  constexpr std::size_t width = 80, longest = 120;  // longest: gemmi's max_line_length
   std::optional<std::string> out;
   std::size_t pos = 0;
   while (pos < text.size()) {
@@ -107,14 +107,18 @@ std::optional<std::string> pad_short_records(const std::string& text) {
     std::size_t content_end = nl == std::string::npos ? text.size() : nl;
     if (content_end > pos && text[content_end - 1] == '\r') --content_end;
     const std::size_t len = content_end - pos;
-    if (len < width && is_padded_record(text.data() + pos, len)) {
-      if (!out) {
-        out.emplace();
-        out->reserve(text.size() + 1024);
-        out->append(text, 0, pos);
-      }
+    const bool pad = len < width && is_padded_record(text.data() + pos, len);
+    if ((pad || len > longest) && !out) {
+      out.emplace();
+      out->reserve(text.size() + 1024);
+      out->append(text, 0, pos);
+    }
+    if (pad) {
       out->append(text, pos, len);
       out->append(width - len, ' ');
+      out->append(text, content_end, next - content_end);
+    } else if (len > longest) {
+      out->append(text, pos, longest);
       out->append(text, content_end, next - content_end);
     } else if (out) {
       out->append(text, pos, next - pos);

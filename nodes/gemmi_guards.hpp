@@ -38,17 +38,22 @@ void drop_assembly_tables(gemmi::cif::Block& block, const std::string& path);
 // longer than 73 characters, so a line of 74-79 characters is read past the end of its string (a
 // heap overflow in fast_float); a DBREF2 record's sequence numbers from columns 46-55 and 58-67
 // however short the line, so a short one is read from what an earlier, longer line left in
-// gemmi's line buffer. Returns the text with every LINK, SSBOND, CISPEP and DBREF record (matched
-// as gemmi matches them: the first four letters, any case) shorter than 80 columns padded with
-// spaces to 80, the line ending kept; std::nullopt when no record needs it. Blank columns mean
+// gemmi's line buffer. And gemmi's lines are not always the file's: it reads 120 columns of a
+// line and skips the rest only up to a byte of 0x80 or more (it compares a signed char with 0),
+// reading what follows that byte as a line of its own, unseen by any check made on the file's
+// lines (fuzz_pdb: an SSBOND record 73 columns long behind column 120 of an ATOM line).
+// Returns the text with every line longer than 120 columns cut to 120 (the columns gemmi reads)
+// and every LINK, SSBOND, CISPEP and DBREF record (matched as gemmi matches them: the first four
+// letters, any case) shorter than 80 columns padded with spaces to 80, line endings kept, so that
+// gemmi's lines are the text's lines; std::nullopt when no line needs either. Blank columns mean
 // "not given" to gemmi, and surfdiff uses neither connection nor database-reference records.
-std::optional<std::string> pad_short_records(const std::string& pdb_text);
+std::optional<std::string> fit_pdb_lines_for_gemmi(const std::string& pdb_text);
 
 // A DBREF2 record's sequence numbers are 10 columns wide (46-55, 58-67), and gemmi converts them
 // with string_to_int, which has no overflow check (signed overflow for 9999999999). Throws
 // InputError(path, "line N: DBREF2 record: the sequence number '...' in columns 58-67 is out of
 // range (beyond 32 bits)") for such a field, read the way gemmi reads it (spaces, a sign, digits
-// within the field). Meant for the text pad_short_records returns, where every field is the
+// within the field). Meant for the text fit_pdb_lines_for_gemmi returns, where every field is the
 // line's own columns.
 void refuse_pdb_integers_beyond_int(const std::string& pdb_text, const std::string& path);
 

@@ -406,8 +406,8 @@ std::vector<Structure> read_with_gemmi(const std::string& path, const std::strin
   }
   try {
     if (format == Format::Pdb) {
-      const std::optional<std::string> padded = pad_short_records(text);
-      const std::string& pdb = padded ? *padded : text;
+      const std::optional<std::string> fitted = fit_pdb_lines_for_gemmi(text);
+      const std::string& pdb = fitted ? *fitted : text;
       refuse_pdb_integers_beyond_int(pdb, path);
       gst = gemmi::read_pdb_from_memory(pdb.data(), pdb.size(), path);
     } else {

@@ -263,8 +263,10 @@ TEST(Robustness, MmcifAssemblyTablesAreDroppedBeforeGemmi) {
 // fuzz_pdb: gemmi reads a LINK record's distance from columns 74-78 once the line (with its
 // newline) is longer than 73 characters, past the end of a shorter line (regression
 // pdb/short-link-record-gemmi-overflow). Connection and DBREF records are padded to 80 columns
-// first.
-TEST(Robustness, ShortRecordsArePaddedBeforeGemmi) {
+// first, and lines cut to the 120 columns gemmi reads: behind column 120 gemmi skips only up to
+// a byte of 0x80 or more and reads the rest as a record of its own (regression
+// pdb/ssbond-record-behind-column-120-gemmi-overflow).
+TEST(Robustness, PdbLinesAreFittedForGemmi) {
   const std::string pad5(5, ' ');
   const std::string link73 = "LINK         ZN    ZN A 101                 SG  CYS A   3     1555   1555";
   ASSERT_EQ(link73.size(), 73u);
@@ -272,7 +274,7 @@ TEST(Robustness, ShortRecordsArePaddedBeforeGemmi) {
                            link73 + "\r\n" + "ssbond   1 CYS A    3    CYS A   26\n" +
                            "CISPEP   1 GLY A  10    PRO A  11          0       -1.23\n" +
                            "LINKR" + std::string(75, 'x') + "\n" + "SSBON\n" + "dbref2 1ABC A\n" + "LIN";
-  const std::optional<std::string> padded = pad_short_records(text);
+  const std::optional<std::string> padded = fit_pdb_lines_for_gemmi(text);
   ASSERT_TRUE(padded.has_value());
   const std::vector<std::string> in = lines_of(text), out = lines_of(*padded);
   ASSERT_EQ(out.size(), in.size());
@@ -286,14 +288,25 @@ TEST(Robustness, ShortRecordsArePaddedBeforeGemmi) {
   EXPECT_EQ(out[6], "dbref2 1ABC A" + std::string(67, ' '));       // DBREF, DBREF1, DBREF2
   EXPECT_EQ(out[7], "LIN");                                        // not a record name
   EXPECT_EQ(padded->back(), 'N');                                  // no newline added at the end
-  EXPECT_FALSE(pad_short_records("ATOM\nHETATM\nLINK" + std::string(76, ' ') + "\n").has_value());
+  EXPECT_FALSE(fit_pdb_lines_for_gemmi("ATOM\nHETATM\nLINK" + std::string(76, ' ') + "\n" + std::string(120, 'x'))
+                   .has_value());  // 120 columns: all of it is read
+  // Longer lines are cut to 120 columns, their line ending kept; what follows a Latin-1 letter
+  // behind column 120 does not become a record.
+  const std::string remark120 = "REMARK   1 AUTH   M.J.MULLER" + std::string(92, ' ');
+  const std::string behind = "\xe9LINK         ZN    ZN A 101                 SG  CYS A   3     1555   1555";
+  const std::optional<std::string> cut =
+      fit_pdb_lines_for_gemmi(remark120 + behind + "\r\n" + std::string(121, 'y') + "\n" + remark120 + "\n");
+  ASSERT_TRUE(cut.has_value());
+  EXPECT_EQ(*cut, remark120 + "\r\n" + std::string(120, 'y') + "\n" + remark120 + "\n");
 
-  // A real file with a short LINK record reads as it does without one.
+  // A real file with a short LINK record, and one behind column 120 of a REMARK (an overflow in
+  // gemmi, seen by the sanitized build, were the lines not cut), reads as it does without them.
   const std::string dir = test::scratch_dir("rob_short_link");
   const std::string original = test::read_file(test::data("zinc_fingers/1znf.pdb"));
   std::vector<std::string> lines = lines_of(original);
   const auto first_atom = std::find_if(lines.begin(), lines.end(), [](const std::string& l) { return is_atom_line(l); });
-  lines.insert(first_atom, link73.substr(0, 74 - 1 - 3) + "2.0");  // 73 characters, distance cut
+  const auto at = lines.insert(first_atom, link73.substr(0, 74 - 1 - 3) + "2.0");  // 73 characters, distance cut
+  lines.insert(at, remark120 + behind);
   test::write_file(dir + "/link.pdb", join(lines));
   test::write_file(dir + "/plain.pdb", original);
   const Structure with_link = read_structures(dir + "/link.pdb").at(0);
