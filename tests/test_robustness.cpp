@@ -190,11 +190,11 @@ TEST(Robustness, MmcifIntegersBeyond32BitsAreRefusedByTag) {
   }
 }
 
-// fuzz_mmcif (by review of where its coverage went): gemmi's make_structure expands every operator
-// range of _pdbx_struct_assembly_gen.oper_expression into strings, two billion for "1-2147483647"
-// (regression mmcif/assembly-operator-range-to-int-max-gemmi-expansion: out of memory in
-// gemmi::impl::parse_operation_expr). surfdiff reads no assemblies: their tables are dropped before
-// make_structure, and the atoms read as without them.
+// Found by reading the gemmi code fuzz_mmcif reaches (not by the fuzzer): gemmi's make_structure
+// expands every operator range of _pdbx_struct_assembly_gen.oper_expression into strings, two
+// billion for "1-2147483647" (regression mmcif/assembly-operator-range-to-int-max-gemmi-expansion:
+// out of memory in gemmi::impl::parse_operation_expr). surfdiff reads no assemblies: their tables
+// are dropped before make_structure, and the atoms read as without them.
 TEST(Robustness, MmcifAssemblyTablesAreDroppedBeforeGemmi) {
   const std::string dir = test::scratch_dir("rob_cif_assembly");
   const std::string atoms =
