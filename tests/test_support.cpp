@@ -10,6 +10,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "nodes/error.hpp"
+
 namespace fs = std::filesystem;
 
 namespace surfdiff::test {
@@ -71,6 +73,37 @@ std::string read_file(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+std::string join_lines(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const std::string& l : lines) s += l + "\n";
+  return s;
+}
+
+bool is_atom_line(const std::string& l) { return l.rfind("ATOM", 0) == 0 || l.rfind("HETATM", 0) == 0; }
+
+std::string expect_input_error(const std::function<void()>& f, const std::string& where, const std::string& problem) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where(), where) << e.what();
+    EXPECT_NE(std::string(e.what()).find(problem), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+    return e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not an InputError: " << e.what();
+    return {};
+  }
+  ADD_FAILURE() << "no error for " << where;
+  return {};
 }
 
 }  // namespace surfdiff::test
