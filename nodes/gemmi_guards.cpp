@@ -62,44 +62,63 @@ void refuse_integers_beyond_int(const gemmi::cif::Block& block, const std::strin
   }
 }
 
-void drop_assembly_tables(gemmi::cif::Block& block, const std::string& path) {
-  const std::string prefix = "_pdbx_struct_assembly";
+void keep_only_atom_site(gemmi::cif::Block& block, const std::string& path) {
+  const std::string category = "_atom_site.";
+  const auto atom_site = [&](const std::string& tag) { return gemmi::istarts_with(tag, category); };
   for (gemmi::cif::Item& item : block.items) {
     if (item.type == gemmi::cif::ItemType::Pair) {
-      if (gemmi::istarts_with(item.pair[0], prefix)) item.erase();
+      if (!atom_site(item.pair[0])) item.erase();
     } else if (item.type == gemmi::cif::ItemType::Loop) {
       const std::vector<std::string>& tags = item.loop.tags;
-      const auto assembly = [&](const std::string& tag) { return gemmi::istarts_with(tag, prefix); };
-      if (std::none_of(tags.begin(), tags.end(), assembly)) continue;
-      const auto other = std::find_if_not(tags.begin(), tags.end(), assembly);
+      if (std::none_of(tags.begin(), tags.end(), atom_site)) {
+        item.erase();
+        continue;
+      }
+      const auto other = std::find_if_not(tags.begin(), tags.end(), atom_site);
       if (other != tags.end())
-        throw InputError(path, "line " + std::to_string(item.line_number) + ": a loop mixes " + prefix +
-                                   " tags with '" + shown(*other, 40) + "'");
-      item.erase();
+        throw InputError(path, "line " + std::to_string(item.line_number) + ": a loop mixes _atom_site tags with '" +
+                                   shown(*other, 40) + "'");
+    } else if (item.type != gemmi::cif::ItemType::Erased) {
+      item.erase();  // save frames and comments
     }
   }
 }
 
 namespace {
 
-// gemmi's is_record_type: the first four bytes, each compared with bit 0x20 (case) cleared.
+// gemmi's record matching on ASCII bytes (surfdiff refuses other bytes in record names before):
+// is_record_type compares the first four bytes with bit 0x20 (case) cleared; is_record_type3 the
+// first three, and then needs the fourth (the NUL after a line of three) to be 0x00-0x0f or
+// 0x20-0x2f, such as a space or a line ending.
+bool ascii_upper_equal(char c, char record) {
+  return (static_cast<unsigned char>(c) & ~0x20u) == static_cast<unsigned char>(record);
+}
 bool is_record(const char* p, std::size_t n, const char* record) {
   if (n < 4) return false;
   for (int i = 0; i < 4; ++i)
-    if ((static_cast<unsigned char>(p[i]) & ~0x20u) != static_cast<unsigned char>(record[i])) return false;
+    if (!ascii_upper_equal(p[i], record[i])) return false;
   return true;
 }
+bool is_record3(const char* p, std::size_t n, const char* record) {
+  if (n < 3) return false;
+  for (int i = 0; i < 3; ++i)
+    if (!ascii_upper_equal(p[i], record[i])) return false;
+  const unsigned fourth = n > 3 ? static_cast<unsigned char>(p[3]) : 0u;
+  return (fourth & ~0x2fu) == 0;
+}
 
-// The records gemmi reads at columns a shorter line does not have.
-bool is_padded_record(const char* p, std::size_t n) {
-  return is_record(p, n, "LINK") || is_record(p, n, "SSBO") || is_record(p, n, "CISP") || is_record(p, n, "DBRE");
+// The records surfdiff takes from gemmi, as gemmi tells them apart (ENDMDL before END).
+bool is_atom_or_model_record(const char* p, std::size_t n) {
+  return is_record(p, n, "ATOM") || is_record(p, n, "HETA") || is_record(p, n, "MODE") ||
+         is_record(p, n, "ENDM") || is_record3(p, n, "TER") || is_record3(p, n, "END");
 }
 
 }  // namespace
 
-std::optional<std::string> fit_pdb_lines_for_gemmi(const std::string& text) {
-  constexpr std::size_t width = 80, longest = 120;  // longest: gemmi's max_line_length
-  std::optional<std::string> out;
+std::string pdb_atom_records_for_gemmi(const std::string& text) {
+  constexpr std::size_t width = 80;  // the last column of an ATOM/HETATM record gemmi reads
+  std::string out;
+  out.reserve(text.size());
   std::size_t pos = 0;
   while (pos < text.size()) {
     const std::size_t nl = text.find('\n', pos);
@@ -107,50 +126,11 @@ std::optional<std::string> fit_pdb_lines_for_gemmi(const std::string& text) {
     std::size_t content_end = nl == std::string::npos ? text.size() : nl;
     if (content_end > pos && text[content_end - 1] == '\r') --content_end;
     const std::size_t len = content_end - pos;
-    const bool pad = len < width && is_padded_record(text.data() + pos, len);
-    if ((pad || len > longest) && !out) {
-      out.emplace();
-      out->reserve(text.size() + 1024);
-      out->append(text, 0, pos);
-    }
-    if (pad) {
-      out->append(text, pos, len);
-      out->append(width - len, ' ');
-      out->append(text, content_end, next - content_end);
-    } else if (len > longest) {
-      out->append(text, pos, longest);
-      out->append(text, content_end, next - content_end);
-    } else if (out) {
-      out->append(text, pos, next - pos);
-    }
+    if (is_atom_or_model_record(text.data() + pos, len)) out.append(text, pos, std::min(len, width));
+    out.append(text, content_end, next - content_end);  // the line ending, also of a blanked line
     pos = next;
   }
   return out;
-}
-
-void refuse_pdb_integers_beyond_int(const std::string& text, const std::string& path) {
-  // gemmi: DBREF2 when the sixth byte is '2'; seqBegin read_int(line+45, 10), seqEnd
-  // read_int(line+57, 10).
-  struct Field { std::size_t begin; const char* columns; };
-  constexpr Field fields[] = {{45, "46-55"}, {57, "58-67"}};
-  std::size_t pos = 0, line = 1;
-  while (pos < text.size()) {
-    const std::size_t nl = text.find('\n', pos);
-    const std::size_t end = nl == std::string::npos ? text.size() : nl;
-    const std::size_t len = end - pos;
-    if (len > 5 && text[pos + 5] == '2' && is_record(text.data() + pos, len, "DBRE")) {
-      for (const Field& f : fields) {
-        if (f.begin >= len) continue;
-        const std::size_t n = std::min<std::size_t>(10, len - f.begin);
-        if (leading_integer_beyond_int(text.data() + pos + f.begin, n))
-          throw InputError(path, "line " + std::to_string(line) + ": DBREF2 record: the sequence number '" +
-                                     shown(text.substr(pos + f.begin, n), 10) + "' in columns " + f.columns +
-                                     " is out of range (beyond 32 bits)");
-      }
-    }
-    pos = end + 1;
-    ++line;
-  }
 }
 
 }  // namespace surfdiff

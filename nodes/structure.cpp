@@ -406,14 +406,12 @@ std::vector<Structure> read_with_gemmi(const std::string& path, const std::strin
   }
   try {
     if (format == Format::Pdb) {
-      const std::optional<std::string> fitted = fit_pdb_lines_for_gemmi(text);
-      const std::string& pdb = fitted ? *fitted : text;
-      refuse_pdb_integers_beyond_int(pdb, path);
-      gst = gemmi::read_pdb_from_memory(pdb.data(), pdb.size(), path);
+      const std::string atoms = pdb_atom_records_for_gemmi(text);
+      gst = gemmi::read_pdb_from_memory(atoms.data(), atoms.size(), path);
     } else {
       gemmi::cif::Document doc = gemmi::cif::read_memory(text.data(), text.size(), path.c_str());
       for (gemmi::cif::Block& block : doc.blocks) {
-        drop_assembly_tables(block, path);
+        keep_only_atom_site(block, path);
         refuse_integers_beyond_int(block, path);
       }
       gst = gemmi::make_structure(doc);
