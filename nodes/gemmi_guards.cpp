@@ -127,7 +127,7 @@ std::string pdb_atom_records_for_gemmi(const std::string& text) {
     if (content_end > pos && text[content_end - 1] == '\r') --content_end;
     const std::size_t len = content_end - pos;
     if (is_atom_or_model_record(text.data() + pos, len)) out.append(text, pos, std::min(len, width));
-    out.append(text, content_end, next - content_end);  // the line ending, also of a blanked line
+    out.append(text, content_end, next - content_end);  // the line ending, also of an emptied line
     pos = next;
   }
   return out;
