@@ -16,6 +16,9 @@
 #include "test_support.hpp"
 
 using namespace surfdiff;
+using test::is_atom_line;
+using test::join_lines;
+using test::lines_of;
 namespace fs = std::filesystem;
 
 namespace {
@@ -60,22 +63,6 @@ void expect_input_error(const std::string& path, const std::string& text, const 
     EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << "multi-line message: " << e.what();
   }
 }
-
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) out.push_back(line);
-  return out;
-}
-
-std::string join(const std::vector<std::string>& lines) {
-  std::string s;
-  for (const std::string& l : lines) s += l + "\n";
-  return s;
-}
-
-bool is_atom_line(const std::string& l) { return l.rfind("ATOM", 0) == 0 || l.rfind("HETATM", 0) == 0; }
 
 }  // namespace
 
@@ -319,8 +306,8 @@ TEST(Elements, InferredFromNamesWhenTheElementColumnIsBlank) {
       shifted[i].replace(12, 4, name);
     }
     const std::string blank = dir + "/blank.pdb", left = dir + "/left.pdb";
-    test::write_file(blank, join(lines));
-    test::write_file(left, join(shifted));
+    test::write_file(blank, join_lines(lines));
+    test::write_file(left, join_lines(shifted));
     const Structure ref = read_structures(test::data(rel), wet)[0];
     const Structure got = read_structures(blank, wet)[0];
     ASSERT_EQ(ref.atoms.size(), got.atoms.size());
@@ -393,12 +380,12 @@ TEST(ReadStructures, BadInputIsAnInputErrorNamingTheFile) {
   }
   ASSERT_FALSE(waters.empty());
   ASSERT_FALSE(ligands.empty());
-  test::write_file(dir + "/waters.pdb", join(waters));
+  test::write_file(dir + "/waters.pdb", join_lines(waters));
   expect_input_error(dir + "/waters.pdb", "leaves no atoms");
   StructureOptions wet;
   wet.keep_waters = true;
   EXPECT_EQ(read_structures(dir + "/waters.pdb", wet)[0].atoms.size(), waters.size());
-  test::write_file(dir + "/ligands.pdb", join(ligands));
+  test::write_file(dir + "/ligands.pdb", join_lines(ligands));
   StructureOptions no_het;
   no_het.keep_hetero = false;
   expect_input_error(dir + "/ligands.pdb", "leaves no atoms", no_het);
@@ -414,7 +401,7 @@ TEST(ReadStructures, BadInputIsAnInputErrorNamingTheFile) {
   std::vector<std::string> pdb = lines_of(test::read_file(test::data("calb/1tca.pdb")));
   for (std::string& l : pdb)
     if (is_atom_line(l)) { l.replace(30, 8, "     nan"); break; }
-  test::write_file(dir + "/nan.pdb", join(pdb));
+  test::write_file(dir + "/nan.pdb", join_lines(pdb));
   expect_input_error(dir + "/nan.pdb", "non-finite");
   test::write_file(dir + "/short.pdb", "ATOM      1  N   LEU A   1     -19.022\n");
   EXPECT_THROW(read_structures(dir + "/short.pdb"), InputError);
