@@ -8,6 +8,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -169,7 +170,15 @@ EnsembleGraph::EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, 
                return pending_[next_++];
              }),
       limiter_(graph_, max_in_flight_),
-      chain_(graph_, tbb::flow::unlimited, [this](const PairTask& t) { return compute(t); }),
+      admit_(graph_, tbb::flow::unlimited, [this](const PairTask& t) { return admit(t); }),
+      member_stages_(graph_, cache_, pool_),
+      self_pairs_(graph_, tbb::flow::unlimited,
+                  [](const PairFlow& p, SelfPairs::output_ports_type& ports) {
+                    if (p.ok() && p.task.source == p.task.target) std::get<1>(ports).try_put(p);
+                    else std::get<0>(ports).try_put(p);
+                  }),
+      pair_stages_(graph_, options_.pair, pool_),
+      record_(graph_, tbb::flow::unlimited, [this](const PairFlow& p) { return record(p); }),
       journal_node_(graph_, tbb::flow::serial,
                     [this](const PairRecord& r) {
                       if (journal_) journal_->append(r);
@@ -184,8 +193,13 @@ EnsembleGraph::EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, 
   for (const Structure& s : members_)
     if (!seen.insert(s.label).second) throw InputError(s.path, "member label '" + s.label + "' is not unique");
   tbb::flow::make_edge(pairs_, limiter_);
-  tbb::flow::make_edge(limiter_, chain_);
-  tbb::flow::make_edge(chain_, journal_node_);
+  tbb::flow::make_edge(limiter_, admit_);
+  tbb::flow::make_edge(admit_, member_stages_.input());
+  tbb::flow::make_edge(member_stages_.output(), self_pairs_);
+  tbb::flow::make_edge(tbb::flow::output_port<0>(self_pairs_), pair_stages_.input());
+  tbb::flow::make_edge(tbb::flow::output_port<1>(self_pairs_), record_);
+  tbb::flow::make_edge(pair_stages_.output(), record_);
+  tbb::flow::make_edge(record_, journal_node_);
   tbb::flow::make_edge(journal_node_, finished_);
   tbb::flow::make_edge(finished_, release_);
   tbb::flow::make_edge(release_, limiter_.decrementer());
@@ -195,18 +209,43 @@ EnsembleGraph::~EnsembleGraph() = default;
 
 nlohmann::json EnsembleGraph::journal_header() const { return surfdiff::make_journal_header(members_, options_); }
 
+namespace {
+
+// One DOT node per stage: its name, what it does, its concurrency and where it runs.
+void dot_stage(std::ostringstream& d, const StageInfo& s, const std::string& concurrency,
+               const std::string& device) {
+  const bool on_device = s.place == StagePlace::Device;
+  d << "  " << s.name << " [shape=box" << (on_device ? ", style=filled, fillcolor=lightblue" : "")
+    << ", label=\"" << s.name << "\\n" << s.does << "\\nconcurrency " << concurrency << "\\n"
+    << (on_device ? "device: " + device : std::string("host")) << "\"];\n";
+}
+
+}  // namespace
+
 std::string EnsembleGraph::dot() const {
   std::ostringstream d;
+  const std::string device = pool_.base().device().name;
+  const std::string bounded = "unlimited (at most " + std::to_string(max_in_flight_) + " pairs in flight, " +
+                              std::to_string(threads_) + " threads)";
   d << "digraph ensemble {\n  rankdir=LR;\n"
-    << "  pairs [label=\"pairs (input_node)\\n" << members_.size() << " members\"];\n"
-    << "  limiter [label=\"limiter\\n" << max_in_flight_ << " in flight\"];\n"
-    << "  pair_chain [label=\"pair_chain\\nalign, GVF, map, refine, measure\\nconcurrency " << threads_ << "\"];\n"
-    << "  member_cache [shape=box, label=\"member_cache\\ndensity, mesh, potential\"];\n"
-    << "  journal [label=\"journal (serial)\"];\n  finished [label=\"finished (broadcast)\"];\n"
+    << "  pairs [label=\"pairs (input_node)\\n" << members_.size() << " members\\nhost\"];\n"
+    << "  limiter [label=\"limiter\\n" << max_in_flight_ << " in flight\\nhost\"];\n"
+    << "  admit [label=\"admit\\nconcurrency unlimited\\nhost\"];\n";
+  const auto& member = MemberStageNodes::stages();
+  dot_stage(d, member[0], "serial", device);
+  dot_stage(d, member[1], bounded, device);
+  for (const StageInfo& s : PairStageNodes::stages()) dot_stage(d, s, bounded, device);
+  d << "  record [label=\"record\\nconcurrency unlimited\\nhost\"];\n"
+    << "  journal [label=\"journal (serial)\\nhost\"];\n  finished [label=\"finished (broadcast)\"];\n"
     << "  release [label=\"release\"];\n"
-    << "  pairs -> limiter -> pair_chain -> journal -> finished -> release;\n"
-    << "  release -> limiter [style=dashed, label=\"decrement\"];\n"
-    << "  member_cache -> pair_chain [style=dotted];\n}\n";
+    << "  pairs -> limiter -> admit -> member_cache;\n"
+    << "  member_cache -> member_products [label=\"member request\"];\n"
+    << "  member_products -> member_cache [label=\"member products\"];\n"
+    << "  self_pairs [label=\"self_pairs\\nS = T: no stages (all differences 0)\\nhost\"];\n"
+    << "  self_pairs -> record [label=\"S = T\"];\n  member_cache -> self_pairs";
+  for (const StageInfo& s : PairStageNodes::stages()) d << " -> " << s.name;
+  d << " -> record -> journal -> finished -> release;\n"
+    << "  release -> limiter [style=dashed, label=\"decrement\"];\n}\n";
   return d.str();
 }
 
@@ -215,31 +254,35 @@ void EnsembleGraph::report_pdb2pqr(std::size_t member, const MemberProducts& m) 
   if (journal_) journal_->append_member(member, {{"label", m.structure.label}, {"pdb2pqr", pdb2pqr_json(m.pdb2pqr)}});
 }
 
-PairRecord EnsembleGraph::compute(const PairTask& t) {
+PairFlow EnsembleGraph::admit(const PairTask& t) {
   const std::size_t now = ++in_flight_;
   std::size_t peak = peak_in_flight_.load();
   while (now > peak && !peak_in_flight_.compare_exchange_weak(peak, now)) {}
+  PairFlow p;
+  p.task = t;
+  return p;
+}
+
+PairRecord EnsembleGraph::record(const PairFlow& p) {
   PairRecord rec;
-  rec.source = t.source, rec.target = t.target;
+  rec.source = p.task.source, rec.target = p.task.target;
   try {
-    ContextPool::Lease lease = pool_.acquire();
-    const auto s = cache_.get(t.source, lease.get());
-    if (t.source == t.target) {  // 0 by definition, not computed (self_pair_record says why)
-      rec = self_pair_record(t.source, *s);
+    if (!p.ok()) throw std::runtime_error(p.error);
+    if (p.task.source == p.task.target) {  // 0 by definition, not computed (self_pair_record says why)
+      rec = self_pair_record(p.task.source, *p.source);
       --in_flight_;
       return rec;
     }
-    const auto tt = cache_.get(t.target, lease.get());
-    const PairResult r = compare_pair(*s, *tt, options_.pair, lease.get(), false);
+    const PairResult& r = *p.result;
     if (const std::string w = potential_warning(r); !w.empty() && options_.progress)
       std::fprintf(stderr, "\n%s\n", w.c_str());
     rec.set_descriptors(r.global);
     rec.t_sum = r.times.sum();
     rec.vertices = r.mapped.positions.size();
     rec.ok = true;
-    if (options_.pairs == PairSelection::Against) write_member_residues(dir_, t.source, r);
+    if (options_.pairs == PairSelection::Against) write_member_residues(dir_, p.task.source, r);
     if (options_.save_pairs)
-      write_pair_outputs(dir_ + "/pairs/" + std::to_string(t.source) + "_" + std::to_string(t.target), r,
+      write_pair_outputs(dir_ + "/pairs/" + std::to_string(p.task.source) + "_" + std::to_string(p.task.target), r,
                          options_.pair, pool_.base().device().name);
   } catch (const std::exception& e) {
     rec.ok = false;

@@ -16,12 +16,9 @@
 #include "graph/journal.hpp"
 #include "graph/member_cache.hpp"
 #include "graph/pair_chain.hpp"
+#include "graph/stage_nodes.hpp"
 
 namespace surfdiff {
-
-struct PairTask {
-  std::size_t source = 0, target = 0;
-};
 
 enum class PairSelection { All, Upper, Against };
 
@@ -62,8 +59,13 @@ struct EnsembleSummary {
   int threads = 0;
 };
 
-// Nodes: pairs (input) → limiter → pair_chain (concurrency = threads) → journal (serial) →
-// finished (broadcast) → release → limiter.decrement. Attach your own nodes to finished().
+// Nodes: pairs (input) → limiter (max_in_flight pairs) → admit → the member stages
+// (member_cache ⇄ member_products) → self_pairs (a member against itself goes straight to
+// record) → the pair stages (align → lattice → gvf → map → refine →
+// measure) → record → journal (serial) → finished (broadcast) → release → limiter.decrement.
+// Every stage but member_cache and journal is an unlimited function_node: what runs at once is
+// bounded by the limiter and by the TBB arena of `threads` workers that run() sets up.
+// Attach your own nodes to finished(); dot() draws the graph with each stage's place.
 class EnsembleGraph {
 public:
   EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, std::string out_dir,
@@ -85,7 +87,8 @@ public:
   nlohmann::json journal_header() const;
 
 private:
-  PairRecord compute(const PairTask& t);
+  PairFlow admit(const PairTask& t);
+  PairRecord record(const PairFlow& p);
   void report_pdb2pqr(std::size_t member, const MemberProducts& m);  // stderr line, journal member line
 
   std::vector<Structure> members_;
@@ -105,7 +108,14 @@ private:
   tbb::flow::graph graph_;
   tbb::flow::input_node<PairTask> pairs_;
   tbb::flow::limiter_node<PairTask> limiter_;
-  tbb::flow::function_node<PairTask, PairRecord> chain_;
+  tbb::flow::function_node<PairTask, PairFlow> admit_;
+  MemberStageNodes member_stages_;
+  // A member against itself skips the pair stages (self_pair_record): port 0 → pair stages,
+  // port 1 → record.
+  using SelfPairs = tbb::flow::multifunction_node<PairFlow, std::tuple<PairFlow, PairFlow>>;
+  SelfPairs self_pairs_;
+  PairStageNodes pair_stages_;
+  tbb::flow::function_node<PairFlow, PairRecord> record_;
   tbb::flow::function_node<PairRecord, PairRecord> journal_node_;
   tbb::flow::broadcast_node<PairRecord> finished_;
   tbb::flow::function_node<PairRecord, tbb::flow::continue_msg> release_;

@@ -27,6 +27,15 @@ std::shared_ptr<const MemberProducts> MemberCache::get(std::size_t i, const ocl:
     error = std::current_exception();
   }
   lock.lock();
+  store_locked(i, made, error);
+  ready_.notify_all();
+  if (error) std::rethrow_exception(error);
+  return made;
+}
+
+void MemberCache::store_locked(std::size_t i, std::shared_ptr<const MemberProducts> made,
+                               std::exception_ptr error) {
+  Slot& slot = slots_.at(i);
   slot.computing = false;
   ++slot.computed;
   slot.error = error;
@@ -38,9 +47,33 @@ std::shared_ptr<const MemberProducts> MemberCache::get(std::size_t i, const ocl:
       lru_.pop_back();
     }
   }
+}
+
+MemberCache::State MemberCache::claim(std::size_t i, std::shared_ptr<const MemberProducts>& products,
+                                      std::exception_ptr& error) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  Slot& slot = slots_.at(i);
+  if (slot.computing) return State::Computing;
+  if (slot.error) {
+    error = slot.error;
+    return State::Failed;
+  }
+  if (slot.products) {
+    lru_.remove(i);
+    lru_.push_front(i);
+    products = slot.products;
+    return State::Ready;
+  }
+  slot.computing = true;
+  return State::Claimed;
+}
+
+void MemberCache::store(std::size_t i, std::shared_ptr<const MemberProducts> made, std::exception_ptr error) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    store_locked(i, std::move(made), error);
+  }
   ready_.notify_all();
-  if (error) std::rethrow_exception(error);
-  return made;
 }
 
 std::size_t MemberCache::computations(std::size_t i) const {

@@ -25,11 +25,21 @@ public:
   // A member whose computation failed rethrows its error to every caller.
   std::shared_ptr<const MemberProducts> get(std::size_t i, const ocl::Context* ctx);
 
+  // The same without waiting, for a graph node that owns the cache (graph/stage_nodes.hpp):
+  // Ready (products set), Failed (error set), Computing (someone else computes it) or Claimed
+  // (the caller computes it with compute() and hands the outcome to store()).
+  enum class State { Ready, Failed, Computing, Claimed };
+  State claim(std::size_t i, std::shared_ptr<const MemberProducts>& products, std::exception_ptr& error);
+  MemberProducts compute(std::size_t i, const ocl::Context* ctx) const { return compute_(i, ctx); }
+  void store(std::size_t i, std::shared_ptr<const MemberProducts> made, std::exception_ptr error);
+
+  std::size_t size() const { return slots_.size(); }  // members
   std::size_t computations(std::size_t i) const;  // how often member i was computed
   std::size_t total_computations() const;
   std::size_t resident() const;
 
 private:
+  void store_locked(std::size_t i, std::shared_ptr<const MemberProducts> made, std::exception_ptr error);
   struct Slot {
     std::shared_ptr<const MemberProducts> products;
     std::exception_ptr error;

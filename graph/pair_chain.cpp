@@ -3,11 +3,11 @@
 #include <chrono>
 #include <cstdio>
 
+#include "graph/pair_stages.hpp"
 #include "nodes/error.hpp"
 #include "nodes/marching_tetrahedra.hpp"
 #include "nodes/opendx.hpp"
 #include "nodes/pair_lattice.hpp"
-#include "nodes/pipsa_similarity.hpp"
 
 namespace surfdiff {
 
@@ -16,20 +16,6 @@ namespace {
 double now_ms() {
   using namespace std::chrono;
   return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
-
-// "LABEL CHAIN:RESNUM NAME d A": the atom nearest to the sample of the worst |φ| vertex.
-std::string worst_atom_text(const PairResult& r, const MemberProducts& S, const MemberProducts& T, float offset) {
-  const bool on_source = r.outliers.worst_on_source;
-  const MemberProducts& m = on_source ? S : T;
-  const Vec3 p = on_source ? r.source_positions[r.outliers.worst_vertex] : r.mapped.positions[r.outliers.worst_vertex];
-  const Vec3 sample = offset_along_normals({p}, m.density.field, offset)[0];
-  float d = 0;
-  const Atom& a = m.surface_structure.atoms[nearest_atom(m.surface_structure, sample, &d)];
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "%s %s%s%s%d %s %.2f A", m.structure.label.c_str(), a.chain.c_str(),
-                a.chain.empty() ? "" : ":", a.residue.c_str(), a.seqid, a.name.c_str(), double(d));
-  return buf;
 }
 
 }  // namespace
@@ -157,131 +143,11 @@ MemberProducts prepare_member(const Structure& s, const PairOptions& o, const st
 
 PairResult compare_pair(const MemberProducts& S, const MemberProducts& T, const PairOptions& o,
                         const ocl::Context* ctx, bool include_member_times) {
-  PairResult r;
-  r.source_label = S.structure.label, r.target_label = T.structure.label;
-  r.source_path = S.structure.path, r.target_path = T.structure.path;
-  if (S.from_pdb2pqr) r.source_pdb2pqr = S.pdb2pqr;
-  if (T.from_pdb2pqr) r.target_pdb2pqr = T.pdb2pqr;
-  const float iso = o.density.iso;
-
-  double t0 = now_ms();
-  if (o.align) r.alignment = align(S.structure, T.structure, o.alignment);
-  const RigidTransform& R = r.alignment.source_to_target;
-  r.times.t_mesh = now_ms() - t0;
-
-  // The common lattice in T's frame, with both densities and their active cells on it.
-  t0 = now_ms();
-  r.lattice = pair_lattice(T.density.field.lattice, S.atoms, R, o.density);
-  if (r.lattice.voxels() > o.density.max_voxels)
-    throw InputError("--max-voxels", "the pair lattice of " + S.structure.path + " and " +
-                                         T.structure.path + " would have " +
-                                         std::to_string(r.lattice.voxels()) + " voxels (about " +
-                                         std::to_string(r.lattice.voxels() * 4 / 1000000) +
-                                         " MB per float field), more than the budget of " +
-                                         std::to_string(o.density.max_voxels) + "; raise --max-voxels");
-  const ScalarField density_T = embed(T.density.field, r.lattice);
-  const ScalarField density_S = resample(S.density.field, R, r.lattice);
-  const std::vector<std::uint8_t> active_T = active_cells(density_T, iso);
-  const std::vector<std::uint8_t> active_S = active_cells(density_S, iso);
-  r.times.t_vol = now_ms() - t0;
-
-  t0 = now_ms();
-  const GvfField gvf = two_way_gvf(density_S, active_S, density_T, active_T, o.gvf, ctx);
-  r.times.t_gvf = now_ms() - t0;
-  r.gvf_iterations = gvf.iterations, r.gvf_residual = gvf.residual;
-  r.border_source = gvf.border_source, r.border_target = gvf.border_target, r.border_both = gvf.border_both;
-
-  // Mapping deformation of S's vertices (moved into T's frame) onto T.
-  t0 = now_ms();
-  const Mesh& source_mesh = S.surface.mesh;
-  r.source_vertices = source_mesh.positions.size();
-  std::vector<Vec3> source_in_T(source_mesh.positions.size());
-  for (std::size_t v = 0; v < source_in_T.size(); ++v) source_in_T[v] = R.apply(source_mesh.positions[v]);
-  MappingOptions mo = o.mapping;
-  mo.iso = iso;
-  VertexPaths paths = deform_onto(source_in_T, gvf, density_T, mo, ctx);
-  r.times.t_map = now_ms() - t0;
-  r.map_iterations = paths.iterations, r.map_unconverged = paths.unconverged;
-  r.mapped.positions = std::move(paths.position);
-  r.mapped.triangles = source_mesh.triangles;
-  std::vector<float> g = std::move(paths.g);
-  r.converged = std::move(paths.converged);
-
-  // Adaptive refinement: split long edges, transport the midpoints onto T, backtrack them to S.
-  for (int level = 0; level < o.refinement.max_level; ++level) {
-    t0 = now_ms();
-    Subdivision sub = subdivide(r.mapped.positions, r.mapped.triangles,
-                                o.refinement.max_edge * r.lattice.spacing);
-    std::vector<Vec3> midpoints(sub.edge_parents.size());
-    for (std::size_t e = 0; e < midpoints.size(); ++e)
-      midpoints[e] = (r.mapped.positions[sub.edge_parents[e][0]] + r.mapped.positions[sub.edge_parents[e][1]]) * 0.5f;
-    r.times.t_sub += now_ms() - t0;
-    if (midpoints.empty()) break;
-
-    t0 = now_ms();
-    const VertexPaths onto_T = deform_onto(midpoints, gvf, density_T, mo, ctx);
-    const VertexPaths back_to_S = deform_onto(onto_T.position, gvf, density_S, mo, ctx);
-    r.times.t_back += now_ms() - t0;
-
-    t0 = now_ms();
-    for (std::size_t e = 0; e < midpoints.size(); ++e) {
-      r.mapped.positions.push_back(onto_T.position[e]);
-      source_in_T.push_back(back_to_S.position[e]);
-      g.push_back(back_to_S.g[e]);
-      r.converged.push_back(onto_T.converged[e] && back_to_S.converged[e]);
-    }
-    r.mapped.triangles = std::move(sub.triangles);
-    r.refined_vertices += midpoints.size();
-    r.backtrack_unconverged += back_to_S.unconverged;
-    ++r.refinement_levels;
-    r.times.t_sub += now_ms() - t0;
-  }
-
-  // Unmapped triangles, attributes, descriptors.
-  t0 = now_ms();
-  r.unmapped = unmapped_triangles(r.mapped, r.lattice, active_T, o.unmapped);
-  r.source_positions.resize(r.mapped.positions.size());
-  for (std::size_t v = 0; v < r.source_positions.size(); ++v)
-    r.source_positions[v] = v < source_mesh.positions.size() ? source_mesh.positions[v]
-                                                              : R.apply_inverse(source_in_T[v]);
-  std::vector<float> phi_S, phi_T;
-  if (S.potential && T.potential) {
-    const float offset = o.potential.offset;
-    phi_S = sample_all(*S.potential, offset_along_normals(r.source_positions, S.density.field, offset),
-                       S.structure.path);
-    phi_T = sample_all(*T.potential, offset_along_normals(r.mapped.positions, T.density.field, offset),
-                       T.structure.path);
-    r.outliers = potential_outliers(phi_S, phi_T, o.potential.outlier_bound);
-    if (r.outliers.count() > 0) r.worst_atom = worst_atom_text(r, S, T, offset);
-  } else if ((S.potential || T.potential) && o.potential.kind != PotentialOptions::Kind::Auto) {
-    throw InputError("--potential", "only one of " + S.structure.path + " and " + T.structure.path +
-                                        " has a potential");
-  }
-  r.local = local_descriptors(std::move(phi_S), std::move(phi_T), std::move(g));
-  r.global = global_descriptors(r.mapped, r.local, r.unmapped);
-  r.global.RMSD = r.alignment.rmsd;
-  if (r.global.has_attribute) {
-    // The skins of the atoms the potentials were computed for (pdb2pqr's, with --potential apbs).
-    const PipsaSimilarity p = pipsa_similarity(S.surface_structure, *S.potential, T.surface_structure, *T.potential, R,
-                                               r.lattice.spacing);
-    r.global.SI_pipsa = p.SI, r.global.ED_pipsa = p.ED, r.global.pipsa_points = double(p.points);
-  }
-  r.mapped.normals = vertex_normals(r.mapped);
-  if (o.residues) {
-    // Each point goes to the residue of the nearest atom the surface was built from (a rebuilt
-    // side chain's own residue); the PDB written is the input's.
-    r.target_residues = residue_descriptors(T.surface_structure, r.mapped, r.unmapped, r.local);
-    r.source_residues = residue_descriptors(S.surface_structure, Mesh{r.source_positions, {}, r.mapped.triangles},
-                                            r.unmapped, r.local);
-    r.target_structure = T.structure;
-  }
-  r.times.t_meas = now_ms() - t0;
-
-  if (include_member_times) {
-    r.times.t_vol += S.t_vol + T.t_vol;
-    r.times.t_mesh += S.t_mesh + T.t_mesh;
-  }
-  return r;
+  const PairAlignment a = align_stage(S, T, o);
+  const PairGeometry g = lattice_stage(S, T, a, o);
+  const PairField f = gvf_stage(g, o, ctx);
+  const PairMapping m = refine_stage(map_stage(S, a, g, f, o, ctx), g, f, o, ctx);
+  return measure_stage(S, T, a, g, f, m, o, include_member_times);
 }
 
 std::string potential_warning(const PairResult& r) {

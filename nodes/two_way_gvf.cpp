@@ -157,9 +157,11 @@ Vec3 GvfField::sample(const Vec3& p) const {
   return (c00 * (1 - fy) + c10 * fy) * (1 - fz) + (c01 * (1 - fy) + c11 * fy) * fz;
 }
 
-GvfField two_way_gvf(const ScalarField& density_source, const std::vector<std::uint8_t>& active_source,
-                     const ScalarField& density_target, const std::vector<std::uint8_t>& active_target,
-                     const GvfOptions& options, const ocl::Context* ctx) {
+namespace {
+
+void check_gvf_inputs(const ScalarField& density_source, const std::vector<std::uint8_t>& active_source,
+                      const ScalarField& density_target, const std::vector<std::uint8_t>& active_target,
+                      const GvfOptions& options) {
   options.validate();
   const Lattice& l = density_source.lattice;
   if (!(density_target.lattice == l))
@@ -170,7 +172,23 @@ GvfField two_way_gvf(const ScalarField& density_source, const std::vector<std::u
   if (active_source.size() != nodes || active_target.size() != nodes)
     throw std::invalid_argument("two_way_gvf: an active-cell mask does not hold one entry per lattice node");
   if (!(l.spacing > 0.0f)) throw std::invalid_argument("two_way_gvf: lattice spacing must be > 0");
+}
 
+void set_counters(GvfField& out, const ocl::GvfRun& run) {
+  out.iterations = run.iterations;
+  out.residual = run.residual;
+  out.border_source = run.border_source;
+  out.border_target = run.border_target;
+  out.border_both = run.border_both;
+}
+
+}  // namespace
+
+GvfField two_way_gvf(const ScalarField& density_source, const std::vector<std::uint8_t>& active_source,
+                     const ScalarField& density_target, const std::vector<std::uint8_t>& active_target,
+                     const GvfOptions& options, const ocl::Context* ctx) {
+  check_gvf_inputs(density_source, active_source, density_target, active_target, options);
+  const Lattice& l = density_source.lattice;
   GvfField out;
   out.lattice = l;
   if (!ctx) {
@@ -184,14 +202,37 @@ GvfField two_way_gvf(const ScalarField& density_source, const std::vector<std::u
                                   options.check_every};
   auto field = std::make_shared<ocl::Buffer>();
   const ocl::GvfRun run = ocl::gvf_on_device(*ctx, grid, in, schedule, *field);
-  out.v.assign(nodes * 4, 0.0f);
+  out.v.assign(l.voxels() * 4, 0.0f);
   ctx->download(*field, out.v);
   out.device = std::move(field);
-  out.iterations = run.iterations;
-  out.residual = run.residual;
-  out.border_source = run.border_source;
-  out.border_target = run.border_target;
-  out.border_both = run.border_both;
+  set_counters(out, run);
+  return out;
+}
+
+GvfPending::GvfPending() = default;
+GvfPending::~GvfPending() = default;
+
+std::unique_ptr<GvfPending> enqueue_two_way_gvf(const ScalarField& density_source,
+                                                const std::vector<std::uint8_t>& active_source,
+                                                const ScalarField& density_target,
+                                                const std::vector<std::uint8_t>& active_target,
+                                                const GvfOptions& options, const ocl::Context& ctx) {
+  check_gvf_inputs(density_source, active_source, density_target, active_target, options);
+  const Lattice& l = density_source.lattice;
+  auto p = std::make_unique<GvfPending>();
+  p->field.lattice = l;
+  const ocl::GvfGrid grid{l.nx, l.ny, l.nz, l.spacing};
+  const ocl::GvfInput in{density_source.values.data(), active_source.data(),
+                         density_target.values.data(), active_target.data()};
+  const ocl::GvfSchedule schedule{options.iterations, options.dt, options.tolerance, options.check_every};
+  p->commands = ocl::gvf_enqueue(ctx, grid, in, schedule, p->field.v);
+  return p;
+}
+
+GvfField finish_two_way_gvf(GvfPending& pending) {
+  GvfField out = std::move(pending.field);
+  set_counters(out, pending.commands->run());
+  out.device = std::make_shared<ocl::Buffer>(std::move(pending.commands->field));
   return out;
 }
 

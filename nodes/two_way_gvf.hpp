@@ -14,6 +14,7 @@ namespace surfdiff {
 namespace ocl {
 class Buffer;
 class Context;
+struct GvfEnqueued;
 }
 
 struct GvfOptions {
@@ -60,5 +61,22 @@ struct GvfField {
 GvfField two_way_gvf(const ScalarField& density_source, const std::vector<std::uint8_t>& active_source,
                      const ScalarField& density_target, const std::vector<std::uint8_t>& active_target,
                      const GvfOptions& options, const ocl::Context* ctx);
+
+// two_way_gvf on ctx's device, enqueued and flushed, not waited for: a device stage returns at
+// once and finishes when commands->done has completed (its host memory: the inputs, which must
+// outlive that event, and field.v). Needs options.tolerance == 0 (a fixed iteration count).
+struct GvfPending {
+  GvfPending();
+  ~GvfPending();
+  GvfField field;                              // lattice set; v filled when done completes
+  std::unique_ptr<ocl::GvfEnqueued> commands;  // done: the event
+};
+std::unique_ptr<GvfPending> enqueue_two_way_gvf(const ScalarField& density_source,
+                                                const std::vector<std::uint8_t>& active_source,
+                                                const ScalarField& density_target,
+                                                const std::vector<std::uint8_t>& active_target,
+                                                const GvfOptions& options, const ocl::Context& ctx);
+// After commands->done completed: the same GvfField two_way_gvf returns.
+GvfField finish_two_way_gvf(GvfPending& pending);
 
 }  // namespace surfdiff

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "opencl/blocking_waits.hpp"
 #include "opencl/embedded_kernels.hpp"
 
 namespace surfdiff::ocl {
@@ -122,6 +123,15 @@ std::string kernel_source(const std::string& file) {
   throw Error("kernel source '" + file + "' is not built into this binary");
 }
 
+namespace {
+thread_local std::atomic<std::size_t>* blocking_wait_counter = nullptr;
+}
+
+void count_blocking_waits_into(std::atomic<std::size_t>* counter) { blocking_wait_counter = counter; }
+void note_blocking_wait() {
+  if (blocking_wait_counter) ++*blocking_wait_counter;
+}
+
 Buffer& Buffer::operator=(Buffer&& o) noexcept {
   if (this != &o) {
     if (mem_) clReleaseMemObject(mem_);
@@ -223,11 +233,13 @@ Buffer Context::buffer(std::size_t bytes, cl_mem_flags flags) const {
 }
 
 void Context::write(const Buffer& b, const void* data, std::size_t bytes, std::size_t offset) const {
+  note_blocking_wait();
   check(clEnqueueWriteBuffer(queue_, b.get(), CL_TRUE, offset, bytes, data, 0, nullptr, nullptr),
         "clEnqueueWriteBuffer");
 }
 
 void Context::read(const Buffer& b, void* data, std::size_t bytes, std::size_t offset) const {
+  note_blocking_wait();
   check(clEnqueueReadBuffer(queue_, b.get(), CL_TRUE, offset, bytes, data, 0, nullptr, nullptr),
         "clEnqueueReadBuffer");
 }
@@ -277,6 +289,9 @@ void Context::launch3d(const Kernel& k, const std::size_t n[3], const std::size_
         "clEnqueueNDRangeKernel(3d)");
 }
 
-void Context::finish() const { check(clFinish(queue_), "clFinish"); }
+void Context::finish() const {
+  note_blocking_wait();
+  check(clFinish(queue_), "clFinish");
+}
 
 }  // namespace surfdiff::ocl

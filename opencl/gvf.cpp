@@ -7,6 +7,8 @@
 #include <cstring>
 #include <utility>
 
+#include "opencl/blocking_waits.hpp"
+
 namespace surfdiff::ocl {
 
 namespace {
@@ -27,114 +29,158 @@ std::size_t stencil_local(const Context& ctx) {
   return w;
 }
 
+// The GVF's commands on one in-order queue, in the order gvf_on_device issues them. blocking:
+// every read and write waits (gvf_on_device); otherwise none does (gvf_enqueue), and the host
+// memory they use must stay valid until the last command completes.
+class GvfCommands {
+public:
+  GvfCommands(const Context& ctx, const GvfGrid& grid, bool blocking)
+      : ctx_(ctx), grid_(grid), blocking_(blocking), nodes_(grid.nodes()), local_(stencil_local(ctx)) {
+    // The three planes of v (layout in kernels/gvf.cl): each `launched` nodes (all items of the
+    // rounded-up launch) between two zeroed pads of ≥ one lattice plane + 32 floats.
+    const std::size_t per_group = local_ * kNodesPerItem;
+    launched_ = (nodes_ + per_group - 1) / per_group * per_group;
+    plane_ = std::size_t(grid.nx) * std::size_t(grid.ny);
+    pad_ = (plane_ + 32 + 15) / 16 * 16;
+    stride_ = launched_ + 2 * pad_;
+  }
+
+  // Border forces F~ into v, the neighbour flags; the three border counts read into c.
+  void border_forces(const GvfInput& in, cl_uint* c);
+  // The Eq. 5 iterations; the residual's bits read into *bits whenever one is wanted.
+  void iterations(const GvfSchedule& schedule, GvfRun& run, cl_uint* bits);
+  // v packed into field (one float4 per node).
+  void pack(Buffer& field) const;
+
+private:
+  Buffer planes() const;
+  Buffer padded_upload(const void* data, std::size_t element) const;
+  void zero_bytes(const Buffer& b, std::size_t offset, std::size_t bytes) const;
+  void read(const Buffer& b, void* data, std::size_t bytes) const {
+    if (blocking_) note_blocking_wait();
+    check(clEnqueueReadBuffer(ctx_.queue(), b.get(), blocking_ ? CL_TRUE : CL_FALSE, 0, bytes, data, 0,
+                              nullptr, nullptr),
+          "clEnqueueReadBuffer");
+  }
+
+  const Context& ctx_;
+  GvfGrid grid_;
+  bool blocking_;
+  std::size_t nodes_, local_, launched_ = 0, plane_ = 0, pad_ = 0, stride_ = 0;
+  Buffer v_, flags_;
+};
+
+Buffer GvfCommands::planes() const {
+  Buffer b = ctx_.buffer(3 * stride_ * sizeof(float));
+  for (std::size_t q = 0; q < 3; ++q) {
+    ctx_.fill_zero(b, q * stride_ * sizeof(float), pad_ * sizeof(float));
+    ctx_.fill_zero(b, (q * stride_ + pad_ + nodes_) * sizeof(float), (stride_ - pad_ - nodes_) * sizeof(float));
+  }
+  return b;
+}
+
+void GvfCommands::zero_bytes(const Buffer& b, std::size_t offset, std::size_t bytes) const {
+  const cl_uchar zero = 0;
+  check(clEnqueueFillBuffer(ctx_.queue(), b.get(), &zero, 1, offset, bytes, 0, nullptr, nullptr),
+        "clEnqueueFillBuffer");
+}
+
+// Inputs padded like the planes: the init kernel loads neighbours unconditionally.
+Buffer GvfCommands::padded_upload(const void* data, std::size_t element) const {
+  const std::size_t padded = pad_ + launched_ + pad_;
+  Buffer b = ctx_.buffer(padded * element, CL_MEM_READ_ONLY);
+  zero_bytes(b, 0, pad_ * element);
+  if (blocking_) note_blocking_wait();
+  check(clEnqueueWriteBuffer(ctx_.queue(), b.get(), blocking_ ? CL_TRUE : CL_FALSE, pad_ * element,
+                             nodes_ * element, data, 0, nullptr, nullptr),
+        "clEnqueueWriteBuffer");
+  zero_bytes(b, (pad_ + nodes_) * element, (padded - pad_ - nodes_) * element);
+  return b;
+}
+
+void GvfCommands::border_forces(const GvfInput& in, cl_uint* c) {
+  v_ = planes();
+  flags_ = ctx_.buffer(launched_);
+  const Buffer ds = padded_upload(in.density_source, sizeof(float));
+  const Buffer dt = padded_upload(in.density_target, sizeof(float));
+  const Buffer as = padded_upload(in.active_source, 1);
+  const Buffer at = padded_upload(in.active_target, 1);
+  // Neighbour bits of the nodes; the entries past the end: fixed, no neighbours.
+  const cl_uchar fixed = 64;  // GVF_FIXED in kernels/gvf.cl
+  check(clEnqueueFillBuffer(ctx_.queue(), flags_.get(), &fixed, 1, nodes_, launched_ - nodes_, 0, nullptr,
+                            nullptr),
+        "clEnqueueFillBuffer(flags)");
+  Kernel neighbours = ctx_.kernel("gvf.cl", "gvf_flags");
+  neighbours.args(cl_int(grid_.nx), cl_int(grid_.ny), cl_int(grid_.nz), flags_);
+  const std::size_t n3[3] = {std::size_t(grid_.nx), std::size_t(grid_.ny), std::size_t(grid_.nz)};
+  const std::size_t l3[3] = {16, 4, 1};
+  ctx_.launch3d(neighbours, n3, l3);
+  Buffer counts = ctx_.buffer(3 * sizeof(cl_uint));
+  ctx_.fill_zero(counts);
+  Kernel init = ctx_.kernel("gvf.cl", "gvf_init");
+  init.args(ds, as, dt, at, cl_int(grid_.nx), cl_int(plane_), cl_float(grid_.spacing), v_, cl_int(pad_),
+            cl_int(stride_), flags_, counts);
+  ctx_.launch(init, launched_ / kNodesPerItem, local_);
+  read(counts, c, 3 * sizeof(cl_uint));  // released buffers live on until their commands end
+}
+
+void GvfCommands::iterations(const GvfSchedule& schedule, GvfRun& run, cl_uint* bits) {
+  if (schedule.iterations <= 0) return;
+  Buffer other = planes();
+  Buffer residual = ctx_.buffer(sizeof(cl_uint));
+  Kernel step = ctx_.kernel("gvf.cl", "gvf_step");
+  Kernel step_residual = ctx_.kernel("gvf.cl", "gvf_step_residual");
+  const bool early_stop = schedule.tolerance > 0.0f;
+  const int every = schedule.check_every > 0 ? schedule.check_every : 1;
+  const cl_int c_pad = cl_int(pad_), c_stride = cl_int(stride_), nx = grid_.nx, nxny = cl_int(plane_);
+  const std::size_t items = launched_ / kNodesPerItem;
+  const auto t0 = std::chrono::steady_clock::now();  // the border forces ended with a blocking read
+  for (int it = 0; it < schedule.iterations; ++it) {
+    const bool last = it + 1 == schedule.iterations;
+    const bool want_residual = last || (early_stop && (it + 1) % every == 0);
+    if (want_residual) {
+      ctx_.fill_zero(residual);
+      step_residual.args(v_, other, flags_, c_pad, c_stride, nx, nxny, cl_float(schedule.dt));
+      check(clSetKernelArg(step_residual.get(), 8, local_ * sizeof(cl_float), nullptr), "clSetKernelArg(scratch)");
+      step_residual.arg(9, residual);
+      ctx_.launch(step_residual, items, local_);
+    } else {
+      step.args(v_, other, flags_, c_pad, c_stride, nx, nxny, cl_float(schedule.dt));
+      ctx_.launch(step, items, local_);
+    }
+    std::swap(v_, other);
+    run.iterations = it + 1;
+    if (want_residual) {
+      read(residual, bits, sizeof(cl_uint));
+      if (!blocking_) continue;  // gvf_enqueue: a fixed count, no early stop
+      std::memcpy(&run.residual, bits, sizeof(cl_uint));
+      if (early_stop && run.residual < schedule.tolerance) break;
+    }
+  }
+  // The last iteration always reads its residual back (blocking): all steps are complete.
+  if (blocking_) run.iterations_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void GvfCommands::pack(Buffer& field) const {
+  Kernel pack = ctx_.kernel("gvf.cl", "gvf_pack");
+  pack.args(v_, flags_, cl_int(pad_), cl_int(stride_), cl_uint(nodes_), field);
+  ctx_.launch(pack, nodes_, 64);
+}
+
 }  // namespace
 
 GvfRun gvf_on_device(const Context& ctx, const GvfGrid& grid, const GvfInput& in,
                      const GvfSchedule& schedule, Buffer& field) {
-  const std::size_t nodes = grid.nodes();
   GvfRun run;
-  field = ctx.buffer(std::max<std::size_t>(1, nodes) * 4 * sizeof(float));
-  if (nodes == 0) return run;
-
-  // The three planes of v (layout in kernels/gvf.cl): each `launched` nodes (all items of the
-  // rounded-up launch) between two zeroed pads of ≥ one lattice plane + 32 floats.
-  const std::size_t local = stencil_local(ctx);
-  const std::size_t per_group = local * kNodesPerItem;
-  const std::size_t launched = (nodes + per_group - 1) / per_group * per_group;
-  const std::size_t plane = std::size_t(grid.nx) * std::size_t(grid.ny);
-  const std::size_t pad = (plane + 32 + 15) / 16 * 16;
-  const std::size_t stride = launched + 2 * pad;
-  const std::size_t bytes = 3 * stride * sizeof(float);
-  auto planes = [&] {
-    Buffer b = ctx.buffer(bytes);
-    for (std::size_t q = 0; q < 3; ++q) {
-      ctx.fill_zero(b, q * stride * sizeof(float), pad * sizeof(float));
-      ctx.fill_zero(b, (q * stride + pad + nodes) * sizeof(float), (stride - pad - nodes) * sizeof(float));
-    }
-    return b;
-  };
-  Buffer v = planes();
-  Buffer flags = ctx.buffer(launched);
-  const cl_int c_pad = cl_int(pad), c_stride = cl_int(stride), nx = grid.nx, nxny = cl_int(plane);
-  {
-    // Inputs padded like the planes: the init kernel loads neighbours unconditionally.
-    const std::size_t padded = pad + launched + pad;
-    auto zero_bytes = [&](const Buffer& b, std::size_t offset, std::size_t bytes) {
-      const cl_uchar zero = 0;
-      check(clEnqueueFillBuffer(ctx.queue(), b.get(), &zero, 1, offset, bytes, 0, nullptr, nullptr),
-            "clEnqueueFillBuffer");
-    };
-    auto padded_upload = [&](const void* data, std::size_t element) {
-      Buffer b = ctx.buffer(padded * element, CL_MEM_READ_ONLY);
-      zero_bytes(b, 0, pad * element);
-      ctx.write(b, data, nodes * element, pad * element);
-      zero_bytes(b, (pad + nodes) * element, (padded - pad - nodes) * element);
-      return b;
-    };
-    Buffer ds = padded_upload(in.density_source, sizeof(float));
-    Buffer dt = padded_upload(in.density_target, sizeof(float));
-    Buffer as = padded_upload(in.active_source, 1);
-    Buffer at = padded_upload(in.active_target, 1);
-    // Neighbour bits of the nodes; the entries past the end: fixed, no neighbours.
-    const cl_uchar fixed = 64;  // GVF_FIXED in kernels/gvf.cl
-    check(clEnqueueFillBuffer(ctx.queue(), flags.get(), &fixed, 1, nodes, launched - nodes, 0,
-                              nullptr, nullptr),
-          "clEnqueueFillBuffer(flags)");
-    Kernel neighbours = ctx.kernel("gvf.cl", "gvf_flags");
-    neighbours.args(cl_int(grid.nx), cl_int(grid.ny), cl_int(grid.nz), flags);
-    const std::size_t n3[3] = {std::size_t(grid.nx), std::size_t(grid.ny), std::size_t(grid.nz)};
-    const std::size_t l3[3] = {16, 4, 1};
-    ctx.launch3d(neighbours, n3, l3);
-    Buffer counts = ctx.buffer(3 * sizeof(cl_uint));
-    ctx.fill_zero(counts);
-    Kernel init = ctx.kernel("gvf.cl", "gvf_init");
-    init.args(ds, as, dt, at, nx, nxny, cl_float(grid.spacing), v, c_pad, c_stride, flags, counts);
-    ctx.launch(init, launched / kNodesPerItem, local);
-    cl_uint c[3] = {0, 0, 0};
-    ctx.read(counts, c, sizeof(c));  // blocking: the inputs may be released after this
-    run.border_source = c[0];
-    run.border_target = c[1];
-    run.border_both = c[2];
-  }
-
-  if (schedule.iterations > 0) {
-    Buffer other = planes();
-    Buffer residual = ctx.buffer(sizeof(cl_uint));
-    Kernel step = ctx.kernel("gvf.cl", "gvf_step");
-    Kernel step_residual = ctx.kernel("gvf.cl", "gvf_step_residual");
-    const bool early_stop = schedule.tolerance > 0.0f;
-    const int every = schedule.check_every > 0 ? schedule.check_every : 1;
-    const std::size_t items = launched / kNodesPerItem;
-    const auto t0 = std::chrono::steady_clock::now();  // the init ended with a blocking read
-    for (int it = 0; it < schedule.iterations; ++it) {
-      const bool last = it + 1 == schedule.iterations;
-      const bool want_residual = last || (early_stop && (it + 1) % every == 0);
-      if (want_residual) {
-        ctx.fill_zero(residual);
-        step_residual.args(v, other, flags, c_pad, c_stride, nx, nxny, cl_float(schedule.dt));
-        check(clSetKernelArg(step_residual.get(), 8, local * sizeof(cl_float), nullptr),
-              "clSetKernelArg(scratch)");
-        step_residual.arg(9, residual);
-        ctx.launch(step_residual, items, local);
-      } else {
-        step.args(v, other, flags, c_pad, c_stride, nx, nxny, cl_float(schedule.dt));
-        ctx.launch(step, items, local);
-      }
-      std::swap(v, other);
-      run.iterations = it + 1;
-      if (want_residual) {
-        cl_uint bits = 0;
-        ctx.read(residual, &bits, sizeof(bits));
-        std::memcpy(&run.residual, &bits, sizeof(bits));
-        if (early_stop && run.residual < schedule.tolerance) break;
-      }
-    }
-    // The last iteration always reads its residual back (blocking): all steps are complete.
-    run.iterations_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  }
-  Kernel pack = ctx.kernel("gvf.cl", "gvf_pack");
-  pack.args(v, flags, c_pad, c_stride, cl_uint(nodes), field);
-  ctx.launch(pack, nodes, 64);
+  field = ctx.buffer(std::max<std::size_t>(1, grid.nodes()) * 4 * sizeof(float));
+  if (grid.nodes() == 0) return run;
+  GvfCommands commands(ctx, grid, true);
+  cl_uint c[3] = {0, 0, 0};
+  commands.border_forces(in, c);  // blocking: the inputs may be released after this
+  run.border_source = c[0], run.border_target = c[1], run.border_both = c[2];
+  cl_uint bits = 0;
+  commands.iterations(schedule, run, &bits);
+  commands.pack(field);
   return run;
 }
 
@@ -145,6 +191,40 @@ GvfRun gvf(const Context& ctx, const GvfGrid& grid, const GvfInput& in,
   v.assign(grid.nodes() * 4, 0.0f);
   ctx.download(field, v);
   return run;
+}
+
+GvfEnqueued::~GvfEnqueued() {
+  if (done) clReleaseEvent(done);
+}
+
+GvfRun GvfEnqueued::run() const {
+  GvfRun r = counted;
+  r.border_source = counts[0], r.border_target = counts[1], r.border_both = counts[2];
+  if (r.iterations > 0) std::memcpy(&r.residual, &residual_bits, sizeof(residual_bits));
+  return r;
+}
+
+std::unique_ptr<GvfEnqueued> gvf_enqueue(const Context& ctx, const GvfGrid& grid, const GvfInput& in,
+                                         const GvfSchedule& schedule, std::vector<float>& v) {
+  if (schedule.tolerance > 0.0f)
+    throw Error("gvf_enqueue: an early stop (tolerance > 0) needs the residual on the host; use gvf_on_device");
+  auto e = std::make_unique<GvfEnqueued>();
+  e->field = ctx.buffer(std::max<std::size_t>(1, grid.nodes()) * 4 * sizeof(float));
+  v.assign(grid.nodes() * 4, 0.0f);
+  if (grid.nodes() > 0) {
+    GvfCommands commands(ctx, grid, false);
+    commands.border_forces(in, e->counts);
+    commands.iterations(schedule, e->counted, &e->residual_bits);
+    commands.pack(e->field);
+  }
+  if (v.empty())
+    check(clEnqueueMarkerWithWaitList(ctx.queue(), 0, nullptr, &e->done), "clEnqueueMarkerWithWaitList");
+  else
+    check(clEnqueueReadBuffer(ctx.queue(), e->field.get(), CL_FALSE, 0, v.size() * sizeof(float), v.data(), 0,
+                              nullptr, &e->done),
+          "clEnqueueReadBuffer(field)");
+  check(clFlush(ctx.queue()), "clFlush");
+  return e;
 }
 
 }  // namespace surfdiff::ocl

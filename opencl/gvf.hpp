@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "opencl/context.hpp"  // for Context, Buffer
@@ -49,5 +50,26 @@ GvfRun gvf_on_device(const Context& ctx, const GvfGrid& grid, const GvfInput& in
 // gvf_on_device, then the field read back into v (4 floats per node).
 GvfRun gvf(const Context& ctx, const GvfGrid& grid, const GvfInput& in,
            const GvfSchedule& schedule, std::vector<float>& v);
+
+// The GVF enqueued and flushed, not waited for (gvf_enqueue). `done` completes when v is on
+// the host, the field in `field` and the counters below are filled; run() reads them then.
+struct GvfEnqueued {
+  GvfEnqueued() = default;
+  GvfEnqueued(const GvfEnqueued&) = delete;
+  GvfEnqueued& operator=(const GvfEnqueued&) = delete;
+  ~GvfEnqueued();
+  cl_event done = nullptr;
+  Buffer field;
+  cl_uint counts[3] = {0, 0, 0};
+  cl_uint residual_bits = 0;
+  GvfRun counted;   // what is known when enqueued (iterations)
+  GvfRun run() const;
+};
+
+// gvf's commands, in gvf_on_device's order, without one blocking call: the inputs' host memory
+// and v must stay valid until `done` completes. A fixed iteration count only: a schedule with a
+// tolerance (an early stop decided on the host) throws Error.
+std::unique_ptr<GvfEnqueued> gvf_enqueue(const Context& ctx, const GvfGrid& grid, const GvfInput& in,
+                                         const GvfSchedule& schedule, std::vector<float>& v);
 
 }  // namespace surfdiff::ocl

@@ -319,3 +319,25 @@ TEST(Ensemble, BadInputAndFailingMembers) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.out.find("--pairs"), std::string::npos) << r.out;
 }
+
+TEST(Ensemble, DotDrawsEveryStageWithItsConcurrencyAndWhereItRuns) {
+  const std::string dir = test::scratch_dir("ensemble_dot");
+  const auto r = test::run(ensemble(dir, {test::data("zinc_fingers/1ard.pdb"), test::data("zinc_fingers/1znf.pdb")},
+                                    {"--spacing", "1.5", "--quiet", "--dot", dir + "/graph.dot"}));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const std::string dot = test::read_file(dir + "/graph.dot");
+  const std::map<std::string, std::string> place = {
+      {"member_cache", "host"}, {"member_products", "device: "}, {"align", "host"}, {"lattice", "host"},
+      {"gvf", "device: "},      {"map", "device: "},             {"refine", "device: "}, {"measure", "host"}};
+  for (const auto& [stage, where] : place) {
+    std::string line;
+    for (const std::string& l : test::lines_of(dot))
+      if (l.rfind("  " + stage + " [", 0) == 0) line = l;
+    ASSERT_FALSE(line.empty()) << stage << " missing from\n" << dot;
+    EXPECT_NE(line.find("concurrency "), std::string::npos) << line;
+    EXPECT_NE(line.find("\\n" + where), std::string::npos) << line;
+  }
+  EXPECT_NE(dot.find("member_cache -> align -> lattice -> gvf -> map -> refine -> measure -> record"), std::string::npos)
+      << dot;
+  EXPECT_NE(dot.find("member_products -> member_cache"), std::string::npos) << dot;
+}

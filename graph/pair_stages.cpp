@@ -1,0 +1,225 @@
+#include "graph/pair_stages.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <utility>
+
+#include "nodes/error.hpp"
+#include "nodes/pair_lattice.hpp"
+#include "nodes/pipsa_similarity.hpp"
+
+namespace surfdiff {
+
+namespace {
+
+double now_ms() {
+  using namespace std::chrono;
+  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+MappingOptions mapping_options(const PairOptions& o) {
+  MappingOptions mo = o.mapping;
+  mo.iso = o.density.iso;
+  return mo;
+}
+
+void check_voxel_budget(const MemberProducts& S, const MemberProducts& T, const Lattice& l,
+                        const PairOptions& o) {
+  if (l.voxels() <= o.density.max_voxels) return;
+  throw InputError("--max-voxels", "the pair lattice of " + S.structure.path + " and " +
+                                       T.structure.path + " would have " +
+                                       std::to_string(l.voxels()) + " voxels (about " +
+                                       std::to_string(l.voxels() * 4 / 1000000) +
+                                       " MB per float field), more than the budget of " +
+                                       std::to_string(o.density.max_voxels) + "; raise --max-voxels");
+}
+
+}  // namespace
+
+PairAlignment align_stage(const MemberProducts& S, const MemberProducts& T, const PairOptions& o) {
+  PairAlignment a;
+  const double t0 = now_ms();
+  if (o.align) a.alignment = align(S.structure, T.structure, o.alignment);
+  a.t_align = now_ms() - t0;
+  return a;
+}
+
+PairGeometry lattice_stage(const MemberProducts& S, const MemberProducts& T, const PairAlignment& a,
+                           const PairOptions& o) {
+  PairGeometry g;
+  const double t0 = now_ms();
+  const RigidTransform& R = a.alignment.source_to_target;
+  g.lattice = pair_lattice(T.density.field.lattice, S.atoms, R, o.density);
+  check_voxel_budget(S, T, g.lattice, o);
+  g.density_T = embed(T.density.field, g.lattice);
+  g.density_S = resample(S.density.field, R, g.lattice);
+  g.active_T = active_cells(g.density_T, o.density.iso);
+  g.active_S = active_cells(g.density_S, o.density.iso);
+  g.t_lattice = now_ms() - t0;
+  return g;
+}
+
+PairField gvf_stage(const PairGeometry& g, const PairOptions& o, const ocl::Context* ctx) {
+  PairField f;
+  const double t0 = now_ms();
+  f.gvf = two_way_gvf(g.density_S, g.active_S, g.density_T, g.active_T, o.gvf, ctx);
+  f.t_gvf = now_ms() - t0;
+  return f;
+}
+
+PairMapping map_stage(const MemberProducts& S, const PairAlignment& a, const PairGeometry& g,
+                      const PairField& f, const PairOptions& o, const ocl::Context* ctx) {
+  PairMapping m;
+  const double t0 = now_ms();
+  const RigidTransform& R = a.alignment.source_to_target;
+  const Mesh& source_mesh = S.surface.mesh;
+  m.source_vertices = source_mesh.positions.size();
+  m.source_in_T.resize(source_mesh.positions.size());
+  for (std::size_t v = 0; v < m.source_in_T.size(); ++v) m.source_in_T[v] = R.apply(source_mesh.positions[v]);
+  VertexPaths paths = deform_onto(m.source_in_T, f.gvf, g.density_T, mapping_options(o), ctx);
+  m.t_map = now_ms() - t0;
+  m.map_iterations = paths.iterations, m.map_unconverged = paths.unconverged;
+  m.mapped.positions = std::move(paths.position);
+  m.mapped.triangles = source_mesh.triangles;
+  m.g = std::move(paths.g);
+  m.converged = std::move(paths.converged);
+  return m;
+}
+
+PairMapping refine_stage(const PairMapping& in, const PairGeometry& g, const PairField& f,
+                         const PairOptions& o, const ocl::Context* ctx) {
+  PairMapping m = in;
+  const MappingOptions mo = mapping_options(o);
+  for (int level = 0; level < o.refinement.max_level; ++level) {
+    double t0 = now_ms();
+    Subdivision sub = subdivide(m.mapped.positions, m.mapped.triangles,
+                                o.refinement.max_edge * g.lattice.spacing);
+    std::vector<Vec3> midpoints(sub.edge_parents.size());
+    for (std::size_t e = 0; e < midpoints.size(); ++e)
+      midpoints[e] = (m.mapped.positions[sub.edge_parents[e][0]] + m.mapped.positions[sub.edge_parents[e][1]]) * 0.5f;
+    m.t_sub += now_ms() - t0;
+    if (midpoints.empty()) break;
+
+    t0 = now_ms();
+    const VertexPaths onto_T = deform_onto(midpoints, f.gvf, g.density_T, mo, ctx);
+    const VertexPaths back_to_S = deform_onto(onto_T.position, f.gvf, g.density_S, mo, ctx);
+    m.t_back += now_ms() - t0;
+
+    t0 = now_ms();
+    for (std::size_t e = 0; e < midpoints.size(); ++e) {
+      m.mapped.positions.push_back(onto_T.position[e]);
+      m.source_in_T.push_back(back_to_S.position[e]);
+      m.g.push_back(back_to_S.g[e]);
+      m.converged.push_back(onto_T.converged[e] && back_to_S.converged[e]);
+    }
+    m.mapped.triangles = std::move(sub.triangles);
+    m.refined_vertices += midpoints.size();
+    m.backtrack_unconverged += back_to_S.unconverged;
+    ++m.refinement_levels;
+    m.t_sub += now_ms() - t0;
+  }
+  return m;
+}
+
+namespace {
+
+// "LABEL CHAIN:RESNUM NAME d A": the atom nearest to the sample of the worst |φ| vertex.
+std::string worst_atom_text(const PairResult& r, const MemberProducts& S, const MemberProducts& T, float offset) {
+  const bool on_source = r.outliers.worst_on_source;
+  const MemberProducts& m = on_source ? S : T;
+  const Vec3 p = on_source ? r.source_positions[r.outliers.worst_vertex] : r.mapped.positions[r.outliers.worst_vertex];
+  const Vec3 sample = offset_along_normals({p}, m.density.field, offset)[0];
+  float d = 0;
+  const Atom& a = m.surface_structure.atoms[nearest_atom(m.surface_structure, sample, &d)];
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%s %s%s%s%d %s %.2f A", m.structure.label.c_str(), a.chain.c_str(),
+                a.chain.empty() ? "" : ":", a.residue.c_str(), a.seqid, a.name.c_str(), double(d));
+  return buf;
+}
+
+// φ at both ends of every path (offset along the members' normals), with the outlier count;
+// returns {φ_S, φ_T}, both empty without a potential.
+std::pair<std::vector<float>, std::vector<float>> sample_potentials_pair(PairResult& r, const MemberProducts& S,
+                                                                         const MemberProducts& T, const PairOptions& o) {
+  std::vector<float> phi_S, phi_T;
+  if (S.potential && T.potential) {
+    const float offset = o.potential.offset;
+    phi_S = sample_all(*S.potential, offset_along_normals(r.source_positions, S.density.field, offset),
+                       S.structure.path);
+    phi_T = sample_all(*T.potential, offset_along_normals(r.mapped.positions, T.density.field, offset),
+                       T.structure.path);
+    r.outliers = potential_outliers(phi_S, phi_T, o.potential.outlier_bound);
+    if (r.outliers.count() > 0) r.worst_atom = worst_atom_text(r, S, T, offset);
+  } else if ((S.potential || T.potential) && o.potential.kind != PotentialOptions::Kind::Auto) {
+    throw InputError("--potential", "only one of " + S.structure.path + " and " + T.structure.path +
+                                        " has a potential");
+  }
+  return {std::move(phi_S), std::move(phi_T)};
+}
+
+// Each point goes to the residue of the nearest atom the surface was built from (a rebuilt side
+// chain's own residue); the PDB written is the input's.
+void residues_of(PairResult& r, const MemberProducts& S, const MemberProducts& T) {
+  r.target_residues = residue_descriptors(T.surface_structure, r.mapped, r.unmapped, r.local);
+  r.source_residues = residue_descriptors(S.surface_structure, Mesh{r.source_positions, {}, r.mapped.triangles},
+                                          r.unmapped, r.local);
+  r.target_structure = T.structure;
+}
+
+// The run's counters and the stages' times, as PairResult keeps them.
+void fill_counters(PairResult& r, const PairAlignment& a, const PairGeometry& g, const PairField& f,
+                   const PairMapping& m) {
+  r.alignment = a.alignment;
+  r.lattice = g.lattice;
+  r.gvf_iterations = f.gvf.iterations, r.gvf_residual = f.gvf.residual;
+  r.border_source = f.gvf.border_source, r.border_target = f.gvf.border_target, r.border_both = f.gvf.border_both;
+  r.source_vertices = m.source_vertices;
+  r.map_iterations = m.map_iterations, r.map_unconverged = m.map_unconverged;
+  r.refinement_levels = m.refinement_levels;
+  r.refined_vertices = m.refined_vertices, r.backtrack_unconverged = m.backtrack_unconverged;
+  r.times.t_mesh = a.t_align, r.times.t_vol = g.t_lattice, r.times.t_gvf = f.t_gvf;
+  r.times.t_map = m.t_map, r.times.t_sub = m.t_sub, r.times.t_back = m.t_back;
+}
+
+}  // namespace
+
+PairResult measure_stage(const MemberProducts& S, const MemberProducts& T, const PairAlignment& a,
+                         const PairGeometry& g, const PairField& f, const PairMapping& m,
+                         const PairOptions& o, bool include_member_times) {
+  PairResult r;
+  r.source_label = S.structure.label, r.target_label = T.structure.label;
+  r.source_path = S.structure.path, r.target_path = T.structure.path;
+  if (S.from_pdb2pqr) r.source_pdb2pqr = S.pdb2pqr;
+  if (T.from_pdb2pqr) r.target_pdb2pqr = T.pdb2pqr;
+  fill_counters(r, a, g, f, m);
+  const double t0 = now_ms();
+  const RigidTransform& R = a.alignment.source_to_target;
+  const Mesh& source_mesh = S.surface.mesh;
+  r.mapped = m.mapped;
+  r.converged = m.converged;
+  r.unmapped = unmapped_triangles(r.mapped, r.lattice, g.active_T, o.unmapped);
+  r.source_positions.resize(r.mapped.positions.size());
+  for (std::size_t v = 0; v < r.source_positions.size(); ++v)
+    r.source_positions[v] = v < source_mesh.positions.size() ? source_mesh.positions[v]
+                                                              : R.apply_inverse(m.source_in_T[v]);
+  auto phi = sample_potentials_pair(r, S, T, o);
+  r.local = local_descriptors(std::move(phi.first), std::move(phi.second), std::vector<float>(m.g));
+  r.global = global_descriptors(r.mapped, r.local, r.unmapped);
+  r.global.RMSD = r.alignment.rmsd;
+  if (r.global.has_attribute) {
+    // The skins of the atoms the potentials were computed for (pdb2pqr's, with --potential apbs).
+    const PipsaSimilarity p = pipsa_similarity(S.surface_structure, *S.potential, T.surface_structure, *T.potential, R,
+                                               r.lattice.spacing);
+    r.global.SI_pipsa = p.SI, r.global.ED_pipsa = p.ED, r.global.pipsa_points = double(p.points);
+  }
+  r.mapped.normals = vertex_normals(r.mapped);
+  if (o.residues) residues_of(r, S, T);
+  r.times.t_meas = now_ms() - t0;
+  if (include_member_times) {
+    r.times.t_vol += S.t_vol + T.t_vol;
+    r.times.t_mesh += S.t_mesh + T.t_mesh;
+  }
+  return r;
+}
+
+}  // namespace surfdiff

@@ -1,0 +1,66 @@
+// The pair chain's stages (SPEC.md §2, §6–§10), each a function of the members' products and
+// of the products of the stages before it. compare_pair runs them in order; the ensemble graph
+// runs each as its own flow-graph node (graph/stage_nodes.hpp). Every product is immutable
+// once made, so stages share them through shared_ptr<const ...>.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "graph/pair_chain.hpp"
+
+namespace surfdiff {
+
+// Where a stage runs: on the host's cores, or enqueuing kernels on an OpenCL device.
+enum class StagePlace { Host, Device };
+
+// align: S's rigid transform onto T (identity without alignment).
+struct PairAlignment {
+  Alignment alignment;
+  double t_align = 0;  // ms (Table 1 counts it in t_mesh)
+};
+PairAlignment align_stage(const MemberProducts& S, const MemberProducts& T, const PairOptions& o);
+
+// pair lattice: the common lattice in T's frame, both densities and their active cells on it.
+struct PairGeometry {
+  Lattice lattice;
+  ScalarField density_S, density_T;
+  std::vector<std::uint8_t> active_S, active_T;
+  double t_lattice = 0;  // ms (t_vol)
+};
+PairGeometry lattice_stage(const MemberProducts& S, const MemberProducts& T, const PairAlignment& a,
+                           const PairOptions& o);
+
+// two-way GVF on the pair lattice (device when ctx is set).
+struct PairField {
+  GvfField gvf;
+  double t_gvf = 0;  // ms
+};
+PairField gvf_stage(const PairGeometry& g, const PairOptions& o, const ocl::Context* ctx);
+
+// The vertices of S on their way onto T: after the mapping deformation, then after each
+// refinement level (new midpoints transported onto T and backtracked onto S).
+struct PairMapping {
+  Mesh mapped;                      // positions on T (target frame), triangles
+  std::vector<Vec3> source_in_T;    // each vertex's position on S, moved into T's frame
+  std::vector<float> g;
+  std::vector<std::uint8_t> converged;
+  std::size_t source_vertices = 0;
+  int map_iterations = 0;
+  std::size_t map_unconverged = 0;
+  int refinement_levels = 0;
+  std::size_t refined_vertices = 0, backtrack_unconverged = 0;
+  double t_map = 0, t_sub = 0, t_back = 0;  // ms
+};
+PairMapping map_stage(const MemberProducts& S, const PairAlignment& a, const PairGeometry& g,
+                      const PairField& f, const PairOptions& o, const ocl::Context* ctx);
+// Refinement and transport, then backtracking, every level (starts from a copy of m).
+PairMapping refine_stage(const PairMapping& m, const PairGeometry& g, const PairField& f,
+                         const PairOptions& o, const ocl::Context* ctx);
+
+// Unmapped triangles, the attributes at both ends of every path, the descriptors.
+PairResult measure_stage(const MemberProducts& S, const MemberProducts& T, const PairAlignment& a,
+                         const PairGeometry& g, const PairField& f, const PairMapping& m,
+                         const PairOptions& o, bool include_member_times);
+
+}  // namespace surfdiff

@@ -1,0 +1,49 @@
+// The messages between the ensemble's stage nodes (graph/stage_nodes.hpp): small values that
+// hold the stages' products through shared_ptr<const ...>, so a product is made once, never
+// changed, and freed when the last message holding it is gone. A stage that fails sets the
+// message's error instead of throwing: the stages after it pass it on, and the pair is recorded
+// failed while the graph runs on.
+#pragma once
+
+#include <cstddef>
+#include <exception>
+#include <memory>
+#include <string>
+
+#include "graph/pair_stages.hpp"
+
+namespace surfdiff {
+
+struct PairTask {
+  std::size_t source = 0, target = 0;
+};
+
+// The member stage's input: compute member i's products.
+struct MemberRequest {
+  std::size_t member = 0;
+};
+
+// The member stage's output: member i's products, or the error that stopped them.
+struct MemberMessage {
+  std::size_t member = 0;
+  std::shared_ptr<const MemberProducts> products;
+  std::exception_ptr error;
+};
+
+// One pair on its way through the pair stages; each stage fills its own product.
+struct PairFlow {
+  PairTask task;
+  std::shared_ptr<const MemberProducts> source, target;  // the member stage's
+  std::shared_ptr<const PairAlignment> alignment;         // align
+  std::shared_ptr<const PairGeometry> geometry;           // lattice
+  std::shared_ptr<const PairField> field;                 // gvf
+  std::shared_ptr<const PairMapping> mapping;             // map, then refine
+  std::shared_ptr<const PairResult> result;               // measure
+  std::string error;  // set: a stage failed, the later ones pass the message on
+  bool ok() const { return error.empty(); }
+};
+
+// The message of an exception (what() for std::exception, "unknown error" otherwise).
+std::string error_text(const std::exception_ptr& e);
+
+}  // namespace surfdiff

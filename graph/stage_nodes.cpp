@@ -1,0 +1,245 @@
+#include "graph/stage_nodes.hpp"
+
+#include <chrono>
+#include <functional>
+#include <stdexcept>
+
+#include "opencl/blocking_waits.hpp"
+#include "opencl/error.hpp"
+#include "opencl/gvf.hpp"
+
+namespace surfdiff {
+
+std::string error_text(const std::exception_ptr& e) {
+  try {
+    std::rethrow_exception(e);
+  } catch (const std::exception& x) {
+    return x.what();
+  } catch (...) {
+    return "unknown error";
+  }
+}
+
+// ---- member stages ----
+
+MemberStageNodes::MemberStageNodes(tbb::flow::graph& g, MemberCache& cache, ContextPool& pool)
+    : cache_(cache),
+      pool_(pool),
+      waiting_(cache.size()),
+      indexer_(g),
+      cache_node_(g, tbb::flow::serial,
+                  [this](const Indexed::output_type& in, CacheNode::output_ports_type& ports) { on_input(in, ports); }),
+      products_(g, tbb::flow::unlimited, [this](const MemberRequest& r) { return compute(r); }) {
+  tbb::flow::make_edge(indexer_, cache_node_);
+  tbb::flow::make_edge(tbb::flow::output_port<0>(cache_node_), products_);
+  tbb::flow::make_edge(products_, tbb::flow::input_port<1>(indexer_));
+}
+
+tbb::flow::receiver<PairFlow>& MemberStageNodes::input() { return tbb::flow::input_port<0>(indexer_); }
+tbb::flow::sender<PairFlow>& MemberStageNodes::output() { return tbb::flow::output_port<1>(cache_node_); }
+
+const std::vector<StageInfo>& MemberStageNodes::stages() {
+  static const std::vector<StageInfo> s = {
+      {"member_cache", "owns the member products; a pair waits here for its two members", StagePlace::Host},
+      {"member_products", "structure, density, surface (marching tetrahedra + regularisation), potential",
+       StagePlace::Device},
+  };
+  return s;
+}
+
+void MemberStageNodes::on_input(const Indexed::output_type& in, CacheNode::output_ports_type& ports) {
+  if (in.tag() == 0) {
+    resolve(tbb::flow::cast_to<PairFlow>(in), ports);
+    return;
+  }
+  const MemberMessage& m = tbb::flow::cast_to<MemberMessage>(in);
+  cache_.store(m.member, m.products, m.error);
+  std::vector<PairFlow> woken;
+  woken.swap(waiting_[m.member]);
+  for (PairFlow& p : woken) resolve(std::move(p), ports);
+}
+
+// Fills the pair's members from the cache, source first; a pair whose member is not there yet
+// waits in that member's list (asking for it when nobody computes it).
+void MemberStageNodes::resolve(PairFlow p, CacheNode::output_ports_type& ports) {
+  for (const bool source : {true, false}) {
+    std::shared_ptr<const MemberProducts>& slot = source ? p.source : p.target;
+    const std::size_t i = source ? p.task.source : p.task.target;
+    if (slot) continue;
+    std::exception_ptr error;
+    switch (cache_.claim(i, slot, error)) {
+      case MemberCache::State::Ready: continue;
+      case MemberCache::State::Failed:
+        p.error = error_text(error);
+        std::get<1>(ports).try_put(p);
+        return;
+      case MemberCache::State::Claimed:
+        std::get<0>(ports).try_put(MemberRequest{i});
+        [[fallthrough]];
+      case MemberCache::State::Computing: waiting_[i].push_back(std::move(p)); return;
+    }
+  }
+  std::get<1>(ports).try_put(p);
+}
+
+MemberMessage MemberStageNodes::compute(const MemberRequest& r) {
+  MemberMessage m;
+  m.member = r.member;
+  try {
+    ContextPool::Lease lease = pool_.acquire();
+    m.products = std::make_shared<const MemberProducts>(cache_.compute(r.member, lease.get()));
+  } catch (...) {
+    m.error = std::current_exception();
+  }
+  return m;
+}
+
+// ---- pair stages ----
+
+const std::vector<StageInfo>& PairStageNodes::stages() {
+  static const std::vector<StageInfo> s = {
+      {"align", "rigid superposition of S onto T", StagePlace::Host},
+      {"lattice", "pair lattice, both densities and active cells on it", StagePlace::Host},
+      {"gvf", "border forces, two-way GVF (Eq. 5)", StagePlace::Device},
+      {"map", "mapping deformation of S's vertices onto T", StagePlace::Device},
+      {"refine", "refinement and transport onto T, backtracking onto S", StagePlace::Device},
+      {"measure", "unmapped triangles, attributes, descriptors", StagePlace::Host},
+  };
+  return s;
+}
+
+namespace {
+
+double now_ms() {
+  using namespace std::chrono;
+  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+// Counts this thread's blocking OpenCL calls into a stage's counter while it lives.
+struct CountBlockingWaits {
+  explicit CountBlockingWaits(std::atomic<std::size_t>& c) { ocl::count_blocking_waits_into(&c); }
+  ~CountBlockingWaits() { ocl::count_blocking_waits_into(nullptr); }
+};
+
+using Step = std::function<void(PairFlow&, const ocl::Context*)>;
+
+// A stage's body: passes failed pairs on untouched, turns an exception into the pair's error,
+// and leases a device queue for the stages that run kernels.
+auto stage_body(Step step, StagePlace place, ContextPool& pool, std::atomic<std::size_t>& waits) {
+  return [step = std::move(step), place, &pool, &waits](PairFlow p) {
+    if (!p.ok()) return p;
+    const CountBlockingWaits counting(waits);
+    try {
+      if (place == StagePlace::Device) {
+        ContextPool::Lease lease = pool.acquire();
+        step(p, lease.get());
+      } else {
+        step(p, nullptr);
+      }
+    } catch (...) {
+      p.error = error_text(std::current_exception());
+    }
+    return p;
+  };
+}
+
+// The function_node stages, in order (gvf, the async_node, between lattice and map).
+std::vector<Step> pair_steps(std::shared_ptr<const PairOptions> o, bool member_times) {
+  return {
+      [o](PairFlow& p, const ocl::Context*) {
+        p.alignment = std::make_shared<const PairAlignment>(align_stage(*p.source, *p.target, *o));
+      },
+      [o](PairFlow& p, const ocl::Context*) {
+        p.geometry = std::make_shared<const PairGeometry>(lattice_stage(*p.source, *p.target, *p.alignment, *o));
+      },
+      [o](PairFlow& p, const ocl::Context* c) {
+        p.mapping = std::make_shared<const PairMapping>(map_stage(*p.source, *p.alignment, *p.geometry, *p.field, *o, c));
+      },
+      [o](PairFlow& p, const ocl::Context* c) {
+        p.mapping = std::make_shared<const PairMapping>(refine_stage(*p.mapping, *p.geometry, *p.field, *o, c));
+      },
+      [o, member_times](PairFlow& p, const ocl::Context*) {
+        p.result = std::make_shared<const PairResult>(
+            measure_stage(*p.source, *p.target, *p.alignment, *p.geometry, *p.field, *p.mapping, *o, member_times));
+        p.alignment.reset(), p.geometry.reset(), p.field.reset(), p.mapping.reset();
+        p.source.reset(), p.target.reset();
+      },
+  };
+}
+
+constexpr std::size_t kGvf = 2;  // the gvf stage's place in stages()
+
+}  // namespace
+
+PairStageNodes::PairStageNodes(tbb::flow::graph& g, const PairOptions& o, ContextPool& pool,
+                               bool include_member_times)
+    : options_(std::make_shared<const PairOptions>(o)), pool_(pool) {
+  for (std::size_t k = 0; k < stages().size(); ++k) waits_.push_back(std::make_unique<std::atomic<std::size_t>>(0));
+  const std::vector<Step> steps = pair_steps(options_, include_member_times);
+  for (std::size_t k = 0, step = 0; k < stages().size(); ++k) {
+    if (k == kGvf) continue;
+    nodes_.push_back(std::make_unique<Node>(g, tbb::flow::unlimited,
+                                            stage_body(steps[step++], stages()[k].place, pool, *waits_[k])));
+  }
+  gvf_ = std::make_unique<AsyncNode>(g, tbb::flow::unlimited,
+                                     [this](const PairFlow& in, AsyncNode::gateway_type& gw) { gvf_body(in, gw); });
+  tbb::flow::make_edge(*nodes_[0], *nodes_[1]);  // align → lattice
+  tbb::flow::make_edge(*nodes_[1], *gvf_);       // lattice → gvf
+  tbb::flow::make_edge(*gvf_, *nodes_[2]);       // gvf → map
+  for (std::size_t k = 3; k < nodes_.size(); ++k) tbb::flow::make_edge(*nodes_[k - 1], *nodes_[k]);
+}
+
+tbb::flow::receiver<PairFlow>& PairStageNodes::input() { return *nodes_.front(); }
+tbb::flow::sender<PairFlow>& PairStageNodes::output() { return *nodes_.back(); }
+
+std::size_t PairStageNodes::blocking_waits(const std::string& stage) const {
+  for (std::size_t k = 0; k < stages().size(); ++k)
+    if (stages()[k].name == stage) return waits_[k]->load();
+  throw std::invalid_argument("no pair stage '" + stage + "'");
+}
+
+// Enqueues the pair's GVF and returns; finish_gvf puts the pair on from the completion thread.
+void PairStageNodes::gvf_body(const PairFlow& in, AsyncNode::gateway_type& gateway) {
+  if (!in.ok()) {
+    gateway.try_put(in);
+    return;
+  }
+  const CountBlockingWaits counting(*waits_[kGvf]);
+  PairFlow p = in;
+  if (options_->gvf.tolerance > 0.0f) {  // an early stop reads residuals on the host: synchronous
+    gateway.try_put(stage_body([this](PairFlow& q, const ocl::Context* c) {
+                      q.field = std::make_shared<const PairField>(gvf_stage(*q.geometry, *options_, c));
+                    }, StagePlace::Device, pool_, *waits_[kGvf])(p));
+    return;
+  }
+  try {
+    const double t0 = now_ms();
+    std::shared_ptr<ContextPool::Lease> lease(new ContextPool::Lease(pool_.acquire()));
+    const PairGeometry& g = *p.geometry;
+    std::shared_ptr<GvfPending> pending = enqueue_two_way_gvf(g.density_S, g.active_S, g.density_T, g.active_T,
+                                                              options_->gvf, *lease->get());
+    gateway.reserve_wait();
+    try {
+      cl_event done = pending->commands->done;
+      completion_.when_complete(done, [p, pending, lease, t0, &gateway](cl_int status) mutable {
+        PairFlow q = std::move(p);
+        if (status == CL_COMPLETE)
+          q.field = std::make_shared<const PairField>(PairField{finish_two_way_gvf(*pending), now_ms() - t0});
+        else
+          q.error = "the GVF on " + lease->get()->device().name + " failed: " + ocl::error_name(status);
+        pending.reset();  // the event and buffers, then the queue, go back before the pair goes on
+        lease.reset();
+        gateway.try_put(q);
+        gateway.release_wait();
+      });
+    } catch (...) {
+      gateway.release_wait();
+      throw;
+    }
+  } catch (...) {
+    p.error = error_text(std::current_exception());
+    gateway.try_put(p);
+  }
+}
+
+}  // namespace surfdiff
