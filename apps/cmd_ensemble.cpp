@@ -88,8 +88,9 @@ int run_ensemble(Args& a) {
     o.write_outputs = false;
   }
 
-  auto ctx = opencl_context(a.ensemble.options.surface.device);
-  EnsembleGraph graph(std::move(members), o, a.ensemble.output, ctx);
+  const std::vector<std::shared_ptr<ocl::Context>> devices = opencl_contexts(a.ensemble.options.surface.device);
+  const std::shared_ptr<ocl::Context>& ctx = devices.front();
+  EnsembleGraph graph(std::move(members), o, a.ensemble.output, devices);
   if (!a.dot.empty()) write_file_atomically(a.dot, graph.dot());
   Interrupter interrupter;
   Interrupter::install_signal_handlers(&interrupter);
@@ -106,6 +107,10 @@ int run_ensemble(Args& a) {
               graph.members().size(), s.planned, s.computed, s.resumed, s.failed);
   std::printf("wall %.1f s, %.2f pairs/s, %d threads, at most %zu of %zu pairs in flight, peak RSS %.0f MB\n",
               s.wall_s, s.pairs_per_s, s.threads, s.peak_in_flight, s.max_in_flight, s.peak_rss_mb);
+  if (devices.size() > 1)
+    for (std::size_t d = 0; d < devices.size(); ++d)
+      std::printf("device %d (%s): %zu pairs\n", devices[d]->device().index, devices[d]->device().name.c_str(),
+                  s.device_pairs[d]);
   if (a.shard.empty())
     std::printf("wrote %s/{D_phi,D_sign,G,...}.csv, *_sym.csv, summary.json, journal.jsonl\n", a.ensemble.output.c_str());
   else

@@ -25,7 +25,7 @@ void add_surface_options(CLI::App& cmd, SurfaceOptions& o) {
   cmd.add_flag("--keep-waters", o.structure.keep_waters, "Keep water molecules");
   cmd.add_flag("!--no-hetero", o.structure.keep_hetero, "Drop HETATM records (ligands)");
   cmd.add_option("--chains", o.structure.chains, "Comma-separated chain ids to keep (default: all)");
-  cmd.add_option("--device", o.device, "OpenCL device: auto, cpu, gpu or a number from 'surfdiff devices'")->capture_default_str();
+  cmd.add_option("--device", o.device, "OpenCL device: auto, cpu, gpu or a number from 'surfdiff devices' (ensemble: also all, or a list such as 0,2)")->capture_default_str();
 }
 
 void add_pair_options(CLI::App& cmd, PairCommandOptions& a) {
@@ -138,6 +138,14 @@ void create_parent_directory(const std::string& path) {
   std::error_code ec;
   if (!parent.empty()) std::filesystem::create_directories(parent, ec);
   if (ec) throw InputError("-o", "cannot create " + parent.string() + " (" + ec.message() + ")");
+}
+
+std::vector<std::shared_ptr<ocl::Context>> opencl_contexts(const std::string& device) {
+  const std::vector<ocl::DeviceInfo> chosen = ocl::choose_devices(device);
+  if (chosen.size() == 1) return {opencl_context(std::to_string(chosen.front().index))};
+  std::vector<std::shared_ptr<ocl::Context>> out;
+  for (const ocl::DeviceInfo& d : chosen) out.push_back(ocl::Context::create(d));
+  return out;
 }
 
 std::shared_ptr<ocl::Context> opencl_context(const std::string& device) {

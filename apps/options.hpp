@@ -66,6 +66,8 @@ void create_parent_directory(const std::string& path);
 
 // The OpenCL context for --device, created once per process.
 std::shared_ptr<ocl::Context> opencl_context(const std::string& device);
+// --device for the ensemble: "all", a list "0,2" (each device its own context) or one device.
+std::vector<std::shared_ptr<ocl::Context>> opencl_contexts(const std::string& device);
 
 // Milliseconds since `start` (steady clock).
 double ms_since(double start);

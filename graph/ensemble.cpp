@@ -134,12 +134,35 @@ EnsembleOptions with_residues_where_written(EnsembleOptions o) {
 
 }  // namespace
 
+namespace {
+
+std::vector<std::unique_ptr<ContextPool>> device_pools(std::vector<std::shared_ptr<ocl::Context>> devices) {
+  if (devices.empty()) throw InputError("--device", "no OpenCL device");
+  std::vector<std::unique_ptr<ContextPool>> pools;
+  for (auto& d : devices) pools.push_back(std::make_unique<ContextPool>(std::move(d)));
+  return pools;
+}
+
+std::vector<ContextPool*> pointers(const std::vector<std::unique_ptr<ContextPool>>& pools) {
+  std::vector<ContextPool*> out;
+  for (const auto& p : pools) out.push_back(p.get());
+  return out;
+}
+
+}  // namespace
+
 EnsembleGraph::EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, std::string out_dir,
                              std::shared_ptr<ocl::Context> ctx)
+    : EnsembleGraph(std::move(members), std::move(o), std::move(out_dir),
+                    std::vector<std::shared_ptr<ocl::Context>>{std::move(ctx)}) {}
+
+EnsembleGraph::EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, std::string out_dir,
+                             std::vector<std::shared_ptr<ocl::Context>> devices)
     : members_(std::move(members)),
       options_(with_residues_where_written(std::move(o))),
       dir_(std::move(out_dir)),
-      pool_(std::move(ctx)),
+      pools_(device_pools(std::move(devices))),
+      pool_(*pools_.front()),
       cache_(members_.size(),
              [this](std::size_t i, const ocl::Context* c) {
                MemberProducts m = prepare_member(members_[i], options_.pair, "", c);
@@ -177,7 +200,7 @@ EnsembleGraph::EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, 
                     if (p.ok() && p.task.source == p.task.target) std::get<1>(ports).try_put(p);
                     else std::get<0>(ports).try_put(p);
                   }),
-      pair_stages_(graph_, options_.pair, pool_),
+      pair_stages_(graph_, options_.pair, pointers(pools_)),
       record_(graph_, tbb::flow::unlimited, [this](const PairFlow& p) { return record(p); }),
       journal_node_(graph_, tbb::flow::serial,
                     [this](const PairRecord& r) {
@@ -279,6 +302,7 @@ PairRecord EnsembleGraph::record(const PairFlow& p) {
     rec.set_descriptors(r.global);
     rec.t_sum = r.times.sum();
     rec.vertices = r.mapped.positions.size();
+    rec.device = p.device;
     rec.ok = true;
     if (options_.pairs == PairSelection::Against) write_member_residues(dir_, p.task.source, r);
     if (options_.save_pairs)
@@ -349,6 +373,9 @@ EnsembleSummary EnsembleGraph::run(Interrupter* interrupter) {
   sum.peak_rss_mb = peak_rss_mb();
   sum.peak_in_flight = peak_in_flight_.load();
   for (std::size_t i = 0; i < members_.size(); ++i) sum.member_computations.push_back(cache_.computations(i));
+  sum.device_pairs.assign(pools_.size(), 0);
+  for (const PairRecord& r : records_)
+    if (r.ok && r.device >= 0 && std::size_t(r.device) < pools_.size()) ++sum.device_pairs[std::size_t(r.device)];
 
   std::vector<std::string> labels;
   for (const Structure& s : members_) labels.push_back(s.label);
@@ -381,6 +408,11 @@ EnsembleSummary EnsembleGraph::run(Interrupter* interrupter) {
       {"descriptors", PairRecord::descriptor_names()},
   };
   for (const Structure& s : members_) summary["paths"].push_back(s.path);
+  summary["devices"] = json::array();
+  for (std::size_t d = 0; d < pools_.size(); ++d) {
+    const ocl::DeviceInfo& info = pools_[d]->base().device();
+    summary["devices"].push_back({{"index", info.index}, {"name", info.name}, {"pairs", sum.device_pairs[d]}});
+  }
   write_file_atomically(dir_ + "/summary.json", summary.dump(2) + "\n");
   return sum;
 }

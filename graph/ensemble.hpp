@@ -57,6 +57,7 @@ struct EnsembleSummary {
   std::size_t peak_in_flight = 0, max_in_flight = 0, member_cache = 0;
   std::vector<std::size_t> member_computations;  // per member
   int threads = 0;
+  std::vector<std::size_t> device_pairs;  // per device: the pairs this run computed there
 };
 
 // Nodes: pairs (input) → limiter (max_in_flight pairs) → admit → the member stages
@@ -70,6 +71,10 @@ class EnsembleGraph {
 public:
   EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, std::string out_dir,
                 std::shared_ptr<ocl::Context> ctx);
+  // On several devices (each context its own device): pairs are placed by readiness, the
+  // member stage runs on the first; summary.json and the journal say where each pair ran.
+  EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, std::string out_dir,
+                std::vector<std::shared_ptr<ocl::Context>> devices);
   ~EnsembleGraph();
 
   tbb::flow::graph& graph() { return graph_; }
@@ -94,7 +99,8 @@ private:
   std::vector<Structure> members_;
   EnsembleOptions options_;
   std::string dir_;
-  ContextPool pool_;
+  std::vector<std::unique_ptr<ContextPool>> pools_;  // one per device
+  ContextPool& pool_;                                // the first: member stage, pair outputs
   MemberCache cache_;
   std::unique_ptr<Journal> journal_;
   std::vector<PairTask> pending_;

@@ -49,6 +49,7 @@ json to_json(const PairRecord& r) {
   for (std::size_t k = 0; k < names.size(); ++k) j[names[k]] = num(r.descriptor(k));
   j["t_sum"] = r.t_sum;
   j["vertices"] = r.vertices;
+  if (r.device >= 0) j["device"] = r.device;
   return j;
 }
 
@@ -64,6 +65,7 @@ PairRecord pair_record_from_json(const json& j) {
   for (std::size_t k = 0; k < names.size(); ++k) r.values[k] = num(j, names[k].c_str());
   r.t_sum = num(j, "t_sum");
   if (j.contains("vertices")) r.vertices = j["vertices"].get<std::size_t>();
+  if (j.contains("device")) r.device = j["device"].get<int>();
   return r;
 }
 

@@ -24,6 +24,7 @@ struct PairRecord {
   std::vector<double> values = std::vector<double>(descriptor_names().size(), nan);
   double t_sum = 0;           // ms, the pair's own phases (members' products excluded)
   std::size_t vertices = 0;   // mapped vertices after refinement
+  int device = -1;            // index of the device (of the run's --device list) it ran on
 
   static const std::vector<std::string>& descriptor_names();  // matrix_descriptor_names()
   double descriptor(std::size_t k) const { return values[k]; }

@@ -40,6 +40,7 @@ struct PairFlow {
   std::shared_ptr<const PairMapping> mapping;             // map, then refine
   std::shared_ptr<const PairResult> result;               // measure
   std::string error;  // set: a stage failed, the later ones pass the message on
+  int device = -1;    // the device its device stages ran on (index into the stage's devices)
   bool ok() const { return error.empty(); }
 };
 

@@ -1,5 +1,6 @@
 #include "graph/stage_nodes.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <stdexcept>
@@ -125,13 +126,14 @@ using Step = std::function<void(PairFlow&, const ocl::Context*)>;
 
 // A stage's body: passes failed pairs on untouched, turns an exception into the pair's error,
 // and leases a device queue for the stages that run kernels.
-auto stage_body(Step step, StagePlace place, ContextPool& pool, std::atomic<std::size_t>& waits) {
-  return [step = std::move(step), place, &pool, &waits](PairFlow p) {
+auto stage_body(Step step, StagePlace place, const std::vector<ContextPool*>& devices,
+                std::atomic<std::size_t>& waits) {
+  return [step = std::move(step), place, &devices, &waits](PairFlow p) {
     if (!p.ok()) return p;
     const CountBlockingWaits counting(waits);
     try {
       if (place == StagePlace::Device) {
-        ContextPool::Lease lease = pool.acquire();
+        ContextPool::Lease lease = devices.at(std::size_t(std::max(0, p.device)))->acquire();
         step(p, lease.get());
       } else {
         step(p, nullptr);
@@ -173,21 +175,55 @@ constexpr std::size_t kGvf = 2;  // the gvf stage's place in stages()
 
 PairStageNodes::PairStageNodes(tbb::flow::graph& g, const PairOptions& o, ContextPool& pool,
                                bool include_member_times)
-    : options_(std::make_shared<const PairOptions>(o)), pool_(pool) {
+    : PairStageNodes(g, o, std::vector<ContextPool*>{&pool}, include_member_times) {}
+
+PairStageNodes::PairStageNodes(tbb::flow::graph& g, const PairOptions& o, std::vector<ContextPool*> devices,
+                               bool include_member_times, std::size_t slots_per_device)
+    : graph_(g), options_(std::make_shared<const PairOptions>(o)), devices_(std::move(devices)) {
+  if (devices_.empty()) throw std::invalid_argument("PairStageNodes: no device");
   for (std::size_t k = 0; k < stages().size(); ++k) waits_.push_back(std::make_unique<std::atomic<std::size_t>>(0));
   const std::vector<Step> steps = pair_steps(options_, include_member_times);
   for (std::size_t k = 0, step = 0; k < stages().size(); ++k) {
     if (k == kGvf) continue;
     nodes_.push_back(std::make_unique<Node>(g, tbb::flow::unlimited,
-                                            stage_body(steps[step++], stages()[k].place, pool, *waits_[k])));
+                                            stage_body(steps[step++], stages()[k].place, devices_, *waits_[k])));
   }
   gvf_ = std::make_unique<AsyncNode>(g, tbb::flow::unlimited,
                                      [this](const PairFlow& in, AsyncNode::gateway_type& gw) { gvf_body(in, gw); });
-  tbb::flow::make_edge(*nodes_[0], *nodes_[1]);  // align → lattice
-  tbb::flow::make_edge(*nodes_[1], *gvf_);       // lattice → gvf
-  tbb::flow::make_edge(*gvf_, *nodes_[2]);       // gvf → map
-  for (std::size_t k = 3; k < nodes_.size(); ++k) tbb::flow::make_edge(*nodes_[k - 1], *nodes_[k]);
+  place_devices(g, slots_per_device);
+  tbb::flow::make_edge(*nodes_[0], *nodes_[1]);                       // align → lattice
+  tbb::flow::make_edge(*nodes_[1], *waiting_);                        // lattice → waiting for a device
+  tbb::flow::make_edge(*place_, *gvf_);                               // placed → gvf
+  tbb::flow::make_edge(*gvf_, *nodes_[2]);                            // gvf → map
+  tbb::flow::make_edge(*nodes_[2], *nodes_[3]);                       // map → refine
+  tbb::flow::make_edge(*nodes_[3], *release_);                        // refine → the slot back
+  tbb::flow::make_edge(tbb::flow::output_port<0>(*release_), *nodes_[4]);  // → measure
 }
+
+// waiting + free_slots → join (reserving: a pair leaves the queue only with a slot) → place;
+// release gives the slot back after the pair's last device stage.
+void PairStageNodes::place_devices(tbb::flow::graph& g, std::size_t slots_per_device) {
+  waiting_ = std::make_unique<tbb::flow::queue_node<PairFlow>>(g);
+  free_slots_ = std::make_unique<tbb::flow::queue_node<int>>(g);
+  join_ = std::make_unique<tbb::flow::join_node<Placed, tbb::flow::reserving>>(g);
+  place_ = std::make_unique<tbb::flow::function_node<Placed, PairFlow>>(g, tbb::flow::unlimited, [](const Placed& in) {
+    PairFlow p = std::get<0>(in);
+    p.device = std::get<1>(in);
+    return p;
+  });
+  release_ = std::make_unique<Release>(g, tbb::flow::unlimited, [](const PairFlow& p, Release::output_ports_type& out) {
+    std::get<1>(out).try_put(p.device);
+    std::get<0>(out).try_put(p);
+  });
+  tbb::flow::make_edge(*waiting_, tbb::flow::input_port<0>(*join_));
+  tbb::flow::make_edge(*free_slots_, tbb::flow::input_port<1>(*join_));
+  tbb::flow::make_edge(*join_, *place_);
+  tbb::flow::make_edge(tbb::flow::output_port<1>(*release_), *free_slots_);
+  for (std::size_t s = 0; s < std::max<std::size_t>(1, slots_per_device); ++s)
+    for (std::size_t d = 0; d < devices_.size(); ++d) free_slots_->try_put(int(d));
+}
+
+PairStageNodes::~PairStageNodes() { graph_.wait_for_all(); }
 
 tbb::flow::receiver<PairFlow>& PairStageNodes::input() { return *nodes_.front(); }
 tbb::flow::sender<PairFlow>& PairStageNodes::output() { return *nodes_.back(); }
@@ -209,12 +245,13 @@ void PairStageNodes::gvf_body(const PairFlow& in, AsyncNode::gateway_type& gatew
   if (options_->gvf.tolerance > 0.0f) {  // an early stop reads residuals on the host: synchronous
     gateway.try_put(stage_body([this](PairFlow& q, const ocl::Context* c) {
                       q.field = std::make_shared<const PairField>(gvf_stage(*q.geometry, *options_, c));
-                    }, StagePlace::Device, pool_, *waits_[kGvf])(p));
+                    }, StagePlace::Device, devices_, *waits_[kGvf])(p));
     return;
   }
   try {
     const double t0 = now_ms();
-    std::shared_ptr<ContextPool::Lease> lease(new ContextPool::Lease(pool_.acquire()));
+    ContextPool& pool = *devices_.at(std::size_t(std::max(0, p.device)));
+    std::shared_ptr<ContextPool::Lease> lease(new ContextPool::Lease(pool.acquire()));
     const PairGeometry& g = *p.geometry;
     std::shared_ptr<GvfPending> pending = enqueue_two_way_gvf(g.density_S, g.active_S, g.density_T, g.active_T,
                                                               options_->gvf, *lease->get());

@@ -62,6 +62,14 @@ public:
   // include_member_times: add the members' t_vol and t_mesh to each pair's (a cold pair).
   PairStageNodes(tbb::flow::graph& g, const PairOptions& o, ContextPool& pool,
                  bool include_member_times = false);
+  // On several devices (one pool each): a pair takes a device when it has a free slot, of
+  // slots_per_device each (placement by readiness: a faster device frees its slots sooner and
+  // takes more pairs); its gvf, map and refine stages run there, and PairFlow::device says which.
+  PairStageNodes(tbb::flow::graph& g, const PairOptions& o, std::vector<ContextPool*> devices,
+                 bool include_member_times = false, std::size_t slots_per_device = 2);
+  // The free device slots are put into the graph when constructed (tasks of g): the destructor
+  // lets g run them before the nodes go, so a graph that never ran can be destroyed safely.
+  ~PairStageNodes();
   tbb::flow::receiver<PairFlow>& input();
   tbb::flow::sender<PairFlow>& output();
   static const std::vector<StageInfo>& stages();  // align … measure, in order
@@ -72,13 +80,22 @@ public:
 private:
   using Node = tbb::flow::function_node<PairFlow, PairFlow>;
   using AsyncNode = tbb::flow::async_node<PairFlow, PairFlow>;
+  using Placed = std::tuple<PairFlow, int>;
+  using Release = tbb::flow::multifunction_node<PairFlow, std::tuple<PairFlow, int>>;
   void gvf_body(const PairFlow& in, AsyncNode::gateway_type& gateway);
+  void place_devices(tbb::flow::graph& g, std::size_t slots_per_device);
 
+  tbb::flow::graph& graph_;
   std::shared_ptr<const PairOptions> options_;
-  ContextPool& pool_;
+  std::vector<ContextPool*> devices_;
   std::vector<std::unique_ptr<std::atomic<std::size_t>>> waits_;  // per stage
   std::vector<std::unique_ptr<Node>> nodes_;                      // the function_node stages
   std::unique_ptr<AsyncNode> gvf_;
+  std::unique_ptr<tbb::flow::queue_node<PairFlow>> waiting_;   // pairs waiting for a device
+  std::unique_ptr<tbb::flow::queue_node<int>> free_slots_;     // one token per free device slot
+  std::unique_ptr<tbb::flow::join_node<Placed, tbb::flow::reserving>> join_;
+  std::unique_ptr<tbb::flow::function_node<Placed, PairFlow>> place_;
+  std::unique_ptr<Release> release_;                           // after refine: the slot back
   CompletionThread completion_;  // last: joined before the nodes go
 };
 

@@ -109,6 +109,26 @@ DeviceInfo choose_device(const std::string& choice_in) {
   return all[static_cast<std::size_t>(n)];
 }
 
+std::vector<DeviceInfo> choose_devices(const std::string& choice_in) {
+  std::string choice = choice_in;
+  if (choice.empty() || choice == "auto") {
+    const char* env = std::getenv("SURFDIFF_DEVICE");
+    choice = env && *env ? env : "auto";
+  }
+  if (choice == "all") return list_devices();
+  std::vector<DeviceInfo> out;
+  std::stringstream parts(choice);
+  std::string part;
+  while (std::getline(parts, part, ',')) {
+    DeviceInfo d = choose_device(part.empty() ? "?" : part);
+    for (const DeviceInfo& o : out)
+      if (o.index == d.index) throw Error("--device " + choice + ": device " + std::to_string(d.index) + " is listed twice");
+    out.push_back(std::move(d));
+  }
+  if (out.empty()) throw Error("--device '" + choice + "': no device named");
+  return out;
+}
+
 std::string kernel_source(const std::string& file) {
   if (const char* dir = std::getenv("SURFDIFF_KERNEL_DIR"); dir && *dir) {
     const std::string path = std::string(dir) + "/" + file;
@@ -218,6 +238,10 @@ Context::~Context() {
 std::shared_ptr<Context> Context::create(const std::string& choice) {
   auto rt = std::make_shared<Runtime>(choose_device(choice));
   return std::shared_ptr<Context>(new Context(std::move(rt)));
+}
+
+std::shared_ptr<Context> Context::create(const DeviceInfo& device) {
+  return std::shared_ptr<Context>(new Context(std::make_shared<Runtime>(device)));
 }
 
 std::shared_ptr<Context> Context::fork() const { return std::shared_ptr<Context>(new Context(rt_)); }

@@ -38,6 +38,11 @@ std::vector<DeviceInfo> list_devices();
 // "N": device N of list_devices(). Also honours SURFDIFF_DEVICE when choice is "auto".
 DeviceInfo choose_device(const std::string& choice);
 
+// Several devices: "all" (every device), a comma-separated list of choose_device choices such as
+// "0,2", or one choice (a list of one). SURFDIFF_DEVICE applies when choice is "auto" or "".
+// Throws Error naming a device listed twice.
+std::vector<DeviceInfo> choose_devices(const std::string& choice);
+
 // Where kernel sources come from: SURFDIFF_KERNEL_DIR/<file> when that variable is set,
 // otherwise the copy embedded in the binary.
 std::string kernel_source(const std::string& file);
@@ -100,6 +105,8 @@ class Runtime;
 class Context {
 public:
   static std::shared_ptr<Context> create(const std::string& choice = "auto");
+  // On that device, with a context, program cache and queue of its own.
+  static std::shared_ptr<Context> create(const DeviceInfo& device);
   std::shared_ptr<Context> fork() const;
   ~Context();
 

@@ -341,3 +341,49 @@ TEST(Ensemble, DotDrawsEveryStageWithItsConcurrencyAndWhereItRuns) {
       << dot;
   EXPECT_NE(dot.find("member_products -> member_cache"), std::string::npos) << dot;
 }
+
+// Two PoCL devices (POCL_DEVICES="pthread pthread"): --device all and --device 0,1 (also through
+// SURFDIFF_DEVICE) place pairs on both, and every matrix is byte-identical to one device's.
+TEST(Ensemble, SeveralDevicesEachComputePairsAndGiveByteIdenticalMatrices) {
+  const std::string base = test::scratch_dir("ensemble_devices");
+  const std::vector<std::string> members = {test::data("zinc_fingers/1ard.pdb"), test::data("zinc_fingers/1znf.pdb"),
+                                            test::data("zinc_fingers/2drp1.pdb"), test::data("zinc_fingers/5znf.pdb")};
+  auto run_with = [&](const std::string& dir, std::vector<std::string> env, std::vector<std::string> extra) {
+    std::vector<std::string> argv = {"env", "POCL_DEVICES=pthread pthread"};
+    argv.insert(argv.end(), env.begin(), env.end());
+    const auto e = ensemble(dir, members, {"--spacing", "1.5", "--quiet", "--threads", "2"});
+    argv.insert(argv.end(), e.begin(), e.end());
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return test::run(argv);
+  };
+  auto r = run_with(base + "/one", {}, {"--device", "0"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  r = run_with(base + "/all", {}, {"--device", "all"});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  r = run_with(base + "/env", {"SURFDIFF_DEVICE=0,1"}, {});
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  for (const std::string dir : {"/all", "/env"}) {
+    const nlohmann::json s = summary(base + dir);
+    ASSERT_EQ(s["devices"].size(), 2u) << s.dump();
+    std::size_t total = 0;
+    for (const auto& d : s["devices"]) {
+      EXPECT_GT(d["pairs"].get<std::size_t>(), 0u) << dir << ": every device computes pairs: " << s["devices"].dump();
+      total += d["pairs"].get<std::size_t>();
+    }
+    EXPECT_EQ(total, 16u);
+    std::set<int> journal_devices;
+    for (const std::string& line : test::lines_of(test::read_file(base + dir + "/journal.jsonl"))) {
+      const auto j = nlohmann::json::parse(line);
+      if (j.contains("source")) journal_devices.insert(j.value("device", -1));
+    }
+    EXPECT_EQ(journal_devices, (std::set<int>{0, 1})) << dir;
+    for (const auto& f : fs::directory_iterator(base + "/one"))
+      if (f.path().extension() == ".csv")
+        EXPECT_EQ(test::read_file(f.path().string()), test::read_file(base + dir + "/" + f.path().filename().string()))
+            << dir << " " << f.path().filename();
+  }
+  EXPECT_EQ(summary(base + "/one")["devices"].size(), 1u);
+  r = run_with(base + "/twice", {}, {"--device", "0,0"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find("listed twice"), std::string::npos) << r.out;
+}
