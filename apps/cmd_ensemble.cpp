@@ -22,7 +22,7 @@ namespace surfdiff::app {
 namespace {
 struct Args {
   EnsembleCommandOptions ensemble;
-  std::string dot, shard;
+  std::string dot, shard, trace;
   bool view = false;            // --view: the live viewer window while the ensemble runs
   std::string view_screenshot;  // --screenshot F: PNG of the window after --view-frames frames
   int view_frames = 0;          // --view-frames N: close the window after N frames, run on
@@ -88,6 +88,7 @@ int run_ensemble(Args& a) {
     o.write_outputs = false;
   }
 
+  o.trace_file = a.trace;
   const std::vector<std::shared_ptr<ocl::Context>> devices = opencl_contexts(a.ensemble.options.surface.device);
   const std::shared_ptr<ocl::Context>& ctx = devices.front();
   EnsembleGraph graph(std::move(members), o, a.ensemble.output, devices);
@@ -107,10 +108,14 @@ int run_ensemble(Args& a) {
               graph.members().size(), s.planned, s.computed, s.resumed, s.failed);
   std::printf("wall %.1f s, %.2f pairs/s, %d threads, at most %zu of %zu pairs in flight, peak RSS %.0f MB\n",
               s.wall_s, s.pairs_per_s, s.threads, s.peak_in_flight, s.max_in_flight, s.peak_rss_mb);
-  if (devices.size() > 1)
-    for (std::size_t d = 0; d < devices.size(); ++d)
-      std::printf("device %d (%s): %zu pairs\n", devices[d]->device().index, devices[d]->device().name.c_str(),
+  if (devices.size() > 1 || !a.trace.empty())
+    for (std::size_t d = 0; d < devices.size(); ++d) {
+      std::printf("device %d (%s): %zu pairs", devices[d]->device().index, devices[d]->device().name.c_str(),
                   s.device_pairs[d]);
+      if (d < s.device_busy.size()) std::printf(", busy %.0f %% of the wall time", 100 * s.device_busy[d]);
+      std::printf("\n");
+    }
+  if (!a.trace.empty()) std::printf("trace written to %s\n", a.trace.c_str());
   if (a.shard.empty())
     std::printf("wrote %s/{D_phi,D_sign,G,...}.csv, *_sym.csv, summary.json, journal.jsonl\n", a.ensemble.output.c_str());
   else
@@ -134,6 +139,7 @@ Runner add_ensemble_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("ensemble", "All-pairs comparison of an ensemble (matrices per descriptor)");
   add_ensemble_options(*cmd, args->ensemble);
   cmd->add_option("--dot", args->dot, "Write the flow graph as Graphviz DOT");
+  cmd->add_option("--trace", args->trace, "Write a Chrome trace-event JSON of the run (Perfetto, chrome://tracing)");
   cmd->add_option("--shard", args->shard, "Compute only shard K of N (K/N) into DIR/journal.shardK-of-N.jsonl");
   cmd->add_flag("--view", args->view, "Open the live viewer: the matrices fill as pairs finish (needs a display)");
   cmd->add_option("--view-frames", args->view_frames,

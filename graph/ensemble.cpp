@@ -355,10 +355,21 @@ EnsembleSummary EnsembleGraph::run(Interrupter* interrupter) {
     if (!records_.back().ok) ++failed;
     if (progress) progress->update(n, failed);
   };
+  std::unique_ptr<Trace> trace;
+  if (!options_.trace_file.empty()) trace = std::make_unique<Trace>();
+  member_stages_.set_trace(trace.get());
+  pair_stages_.set_trace(trace.get());
   {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads_ + 1);
     pairs_.activate();
     graph_.wait_for_all();
+  }
+  member_stages_.set_trace(nullptr);
+  pair_stages_.set_trace(nullptr);
+  if (trace) {
+    const double wall_us = trace->now_us();
+    for (std::size_t d = 0; d < pools_.size(); ++d) sum.device_busy.push_back(trace->busy_fraction(int(d), wall_us));
+    write_file_atomically(options_.trace_file, trace->json());
   }
   if (progress) progress->finish();
   on_progress_ = nullptr;
@@ -412,6 +423,7 @@ EnsembleSummary EnsembleGraph::run(Interrupter* interrupter) {
   for (std::size_t d = 0; d < pools_.size(); ++d) {
     const ocl::DeviceInfo& info = pools_[d]->base().device();
     summary["devices"].push_back({{"index", info.index}, {"name", info.name}, {"pairs", sum.device_pairs[d]}});
+    if (d < sum.device_busy.size()) summary["devices"].back()["busy_fraction"] = sum.device_busy[d];
   }
   write_file_atomically(dir_ + "/summary.json", summary.dump(2) + "\n");
   return sum;

@@ -34,6 +34,7 @@ struct EnsembleOptions {
   std::size_t tile = 8;            // pairs are issued in tiles of tile × tile members
   bool save_pairs = false;         // also write DIR/pairs/<s>_<t>/{result.json,mapped.ply}
   bool progress = true;            // progress on stderr
+  std::string trace_file;          // Chrome trace-event JSON of the run (graph/trace.hpp); "" = none
   // When set, replaces the potential as the compared attribute (a custom per-member field).
   std::function<std::shared_ptr<const ScalarAttribute>(const Structure&)> attribute;
 
@@ -58,6 +59,7 @@ struct EnsembleSummary {
   std::vector<std::size_t> member_computations;  // per member
   int threads = 0;
   std::vector<std::size_t> device_pairs;  // per device: the pairs this run computed there
+  std::vector<double> device_busy;        // with a trace: per device, the fraction of the wall time busy
 };
 
 // Nodes: pairs (input) → limiter (max_in_flight pairs) → admit → the member stages

@@ -21,6 +21,12 @@ std::string error_text(const std::exception_ptr& e) {
   }
 }
 
+std::string pair_name(const PairFlow& p) {
+  std::string s = std::to_string(p.task.source) + "_" + std::to_string(p.task.target);
+  if (p.source && p.target) s += " " + p.source->structure.label + " -> " + p.target->structure.label;
+  return s;
+}
+
 // ---- member stages ----
 
 MemberStageNodes::MemberStageNodes(tbb::flow::graph& g, MemberCache& cache, ContextPool& pool)
@@ -86,6 +92,15 @@ void MemberStageNodes::resolve(PairFlow p, CacheNode::output_ports_type& ports) 
 MemberMessage MemberStageNodes::compute(const MemberRequest& r) {
   MemberMessage m;
   m.member = r.member;
+  const double t0 = trace_ ? trace_->now_us() : 0;
+  struct Span {  // recorded however compute() ends
+    Trace* trace;
+    double t0;
+    std::string pair;
+    ~Span() {
+      if (trace) trace->host_span("member_products", pair, t0, trace->now_us());
+    }
+  } span{trace_, t0, "member " + std::to_string(r.member)};
   try {
     ContextPool::Lease lease = pool_.acquire();
     m.products = std::make_shared<const MemberProducts>(cache_.compute(r.member, lease.get()));
@@ -126,11 +141,31 @@ using Step = std::function<void(PairFlow&, const ocl::Context*)>;
 
 // A stage's body: passes failed pairs on untouched, turns an exception into the pair's error,
 // and leases a device queue for the stages that run kernels.
+// A span of one stage for one pair, on the host worker's track (and the device's, for a
+// device stage), recorded when it goes out of scope.
+struct StageSpan {
+  Trace* trace;
+  const char* name;
+  const PairFlow& p;
+  const std::vector<ContextPool*>& devices;
+  bool on_device;
+  std::string pair = trace ? pair_name(p) : std::string();
+  double t0 = trace ? trace->now_us() : 0;
+  ~StageSpan() {
+    if (!trace) return;
+    const double t1 = trace->now_us();
+    trace->host_span(name, pair, t0, t1);
+    const int d = std::max(0, p.device);
+    if (on_device) trace->device_span(d, devices.at(std::size_t(d))->base().device().name, name, pair, t0, t1);
+  }
+};
+
 auto stage_body(Step step, StagePlace place, const std::vector<ContextPool*>& devices,
-                std::atomic<std::size_t>& waits) {
-  return [step = std::move(step), place, &devices, &waits](PairFlow p) {
+                std::atomic<std::size_t>& waits, Trace* const& trace, const char* name) {
+  return [step = std::move(step), place, &devices, &waits, &trace, name](PairFlow p) {
     if (!p.ok()) return p;
     const CountBlockingWaits counting(waits);
+    const StageSpan span{trace, name, p, devices, place == StagePlace::Device};
     try {
       if (place == StagePlace::Device) {
         ContextPool::Lease lease = devices.at(std::size_t(std::max(0, p.device)))->acquire();
@@ -186,7 +221,8 @@ PairStageNodes::PairStageNodes(tbb::flow::graph& g, const PairOptions& o, std::v
   for (std::size_t k = 0, step = 0; k < stages().size(); ++k) {
     if (k == kGvf) continue;
     nodes_.push_back(std::make_unique<Node>(g, tbb::flow::unlimited,
-                                            stage_body(steps[step++], stages()[k].place, devices_, *waits_[k])));
+                                            stage_body(steps[step++], stages()[k].place, devices_, *waits_[k],
+                                                       trace_, stages()[k].name.c_str())));
   }
   gvf_ = std::make_unique<AsyncNode>(g, tbb::flow::unlimited,
                                      [this](const PairFlow& in, AsyncNode::gateway_type& gw) { gvf_body(in, gw); });
@@ -245,11 +281,13 @@ void PairStageNodes::gvf_body(const PairFlow& in, AsyncNode::gateway_type& gatew
   if (options_->gvf.tolerance > 0.0f) {  // an early stop reads residuals on the host: synchronous
     gateway.try_put(stage_body([this](PairFlow& q, const ocl::Context* c) {
                       q.field = std::make_shared<const PairField>(gvf_stage(*q.geometry, *options_, c));
-                    }, StagePlace::Device, devices_, *waits_[kGvf])(p));
+                    }, StagePlace::Device, devices_, *waits_[kGvf], trace_, "gvf")(p));
     return;
   }
+  const StageSpan enqueue_span{trace_, "gvf enqueue", p, devices_, false};
   try {
     const double t0 = now_ms();
+    const double t0_us = trace_ ? trace_->now_us() : 0;
     ContextPool& pool = *devices_.at(std::size_t(std::max(0, p.device)));
     std::shared_ptr<ContextPool::Lease> lease(new ContextPool::Lease(pool.acquire()));
     const PairGeometry& g = *p.geometry;
@@ -258,8 +296,11 @@ void PairStageNodes::gvf_body(const PairFlow& in, AsyncNode::gateway_type& gatew
     gateway.reserve_wait();
     try {
       cl_event done = pending->commands->done;
-      completion_.when_complete(done, [p, pending, lease, t0, &gateway](cl_int status) mutable {
+      completion_.when_complete(done, [this, p, pending, lease, t0, t0_us, &gateway](cl_int status) mutable {
         PairFlow q = std::move(p);
+        if (trace_)
+          trace_->device_span(std::max(0, q.device), lease->get()->device().name, "gvf", pair_name(q), t0_us,
+                              trace_->now_us());
         if (status == CL_COMPLETE)
           q.field = std::make_shared<const PairField>(PairField{finish_two_way_gvf(*pending), now_ms() - t0});
         else

@@ -26,10 +26,14 @@
 #include "graph/context_pool.hpp"
 #include "graph/member_cache.hpp"
 #include "graph/stage_messages.hpp"
+#include "graph/trace.hpp"
 
 namespace surfdiff {
 
 // What --dot and the documentation say about a stage.
+// "3_5 1ard -> 1znf": the pair's member indices and labels (for traces).
+std::string pair_name(const PairFlow& p);
+
 struct StageInfo {
   std::string name, does;
   StagePlace place;
@@ -41,6 +45,7 @@ public:
   tbb::flow::receiver<PairFlow>& input();
   tbb::flow::sender<PairFlow>& output();
   static const std::vector<StageInfo>& stages();  // member_cache, member_products
+  void set_trace(Trace* trace) { trace_ = trace; }  // nullptr: no trace (before the graph runs)
 
 private:
   using Indexed = tbb::flow::indexer_node<PairFlow, MemberMessage>;
@@ -51,6 +56,7 @@ private:
 
   MemberCache& cache_;
   ContextPool& pool_;
+  Trace* trace_ = nullptr;
   std::vector<std::vector<PairFlow>> waiting_;  // per member: pairs waiting for it (cache node only)
   Indexed indexer_;
   CacheNode cache_node_;
@@ -76,6 +82,8 @@ public:
   // Test hook: the blocking OpenCL calls (reads, writes, clFinish) a stage's bodies made on
   // the graph's workers so far (the completion thread's are not counted).
   std::size_t blocking_waits(const std::string& stage) const;
+  // Records a span per stage and pair into trace (nullptr: none); set before the graph runs.
+  void set_trace(Trace* trace) { trace_ = trace; }
 
 private:
   using Node = tbb::flow::function_node<PairFlow, PairFlow>;
@@ -88,6 +96,7 @@ private:
   tbb::flow::graph& graph_;
   std::shared_ptr<const PairOptions> options_;
   std::vector<ContextPool*> devices_;
+  Trace* trace_ = nullptr;
   std::vector<std::unique_ptr<std::atomic<std::size_t>>> waits_;  // per stage
   std::vector<std::unique_ptr<Node>> nodes_;                      // the function_node stages
   std::unique_ptr<AsyncNode> gvf_;

@@ -387,3 +387,35 @@ TEST(Ensemble, SeveralDevicesEachComputePairsAndGiveByteIdenticalMatrices) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.out.find("listed twice"), std::string::npos) << r.out;
 }
+
+// --trace: valid Chrome trace-event JSON with a span of every pair stage for every pair, on
+// host worker tracks and a device-queue track, and each device's busy fraction in summary.json.
+TEST(Ensemble, TraceHasASpanForEveryStageOfEveryPair) {
+  const std::string dir = test::scratch_dir("ensemble_trace");
+  const auto r = test::run(ensemble(dir, {test::data("zinc_fingers/1ard.pdb"), test::data("zinc_fingers/1znf.pdb"),
+                                          test::data("zinc_fingers/5znf.pdb")},
+                                    {"--spacing", "1.5", "--quiet", "--trace", dir + "/trace.json"}));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("trace written to " + dir + "/trace.json"), std::string::npos) << r.out;
+  const nlohmann::json t = nlohmann::json::parse(test::read_file(dir + "/trace.json"));
+  std::map<std::string, std::set<std::string>> stages_of_pair;  // "s_t" -> stages
+  std::set<std::string> members;
+  std::set<int> device_tracks;
+  for (const auto& e : t.at("traceEvents")) {
+    if (e.at("ph") != "X") continue;
+    EXPECT_GE(e.at("dur").get<double>(), 0.0);
+    const std::string pair = e.at("args").at("pair"), name = e.at("name");
+    if (e.at("pid") == 2) device_tracks.insert(e.at("tid").get<int>());
+    if (name == "member_products") members.insert(pair);
+    else stages_of_pair[pair.substr(0, pair.find(' '))].insert(name);
+    if (name == "align") EXPECT_NE(pair.find(" -> "), std::string::npos) << "the members' labels: " << pair;
+  }
+  EXPECT_EQ(members.size(), 3u);
+  ASSERT_EQ(stages_of_pair.size(), 9u);
+  for (const auto& [pair, stages] : stages_of_pair)
+    for (const char* s : {"align", "lattice", "gvf", "map", "refine", "measure"}) EXPECT_TRUE(stages.count(s)) << pair << " " << s;
+  EXPECT_EQ(device_tracks, (std::set<int>{0}));
+  const double busy = summary(dir)["devices"][0]["busy_fraction"].get<double>();
+  EXPECT_GT(busy, 0.0);
+  EXPECT_LE(busy, 1.0);
+}
