@@ -337,9 +337,10 @@ TEST(Ensemble, DotDrawsEveryStageWithItsConcurrencyAndWhereItRuns) {
     EXPECT_NE(line.find("concurrency "), std::string::npos) << line;
     EXPECT_NE(line.find("\\n" + where), std::string::npos) << line;
   }
-  EXPECT_NE(dot.find("member_cache -> align -> lattice -> gvf -> map -> refine -> measure -> record"), std::string::npos)
+  EXPECT_NE(dot.find("member_cache -> self_pairs -> align -> lattice -> gvf -> map -> refine -> measure -> record"), std::string::npos)
       << dot;
   EXPECT_NE(dot.find("member_products -> member_cache"), std::string::npos) << dot;
+  EXPECT_NE(dot.find("self_pairs -> record"), std::string::npos) << dot;
 }
 
 // Two PoCL devices (POCL_DEVICES="pthread pthread"): --device all and --device 0,1 (also through
@@ -370,17 +371,18 @@ TEST(Ensemble, SeveralDevicesEachComputePairsAndGiveByteIdenticalMatrices) {
       EXPECT_GT(d["pairs"].get<std::size_t>(), 0u) << dir << ": every device computes pairs: " << s["devices"].dump();
       total += d["pairs"].get<std::size_t>();
     }
-    EXPECT_EQ(total, 16u);
+    EXPECT_EQ(total, 12u) << "the 12 off-diagonal pairs; a member against itself runs on no device";
     std::set<int> journal_devices;
     for (const std::string& line : test::lines_of(test::read_file(base + dir + "/journal.jsonl"))) {
       const auto j = nlohmann::json::parse(line);
-      if (j.contains("source")) journal_devices.insert(j.value("device", -1));
+      if (j.contains("source") && j["source"] != j["target"]) journal_devices.insert(j.value("device", -1));
     }
     EXPECT_EQ(journal_devices, (std::set<int>{0, 1})) << dir;
     for (const auto& f : fs::directory_iterator(base + "/one"))
-      if (f.path().extension() == ".csv")
+      if (f.path().extension() == ".csv") {
         EXPECT_EQ(test::read_file(f.path().string()), test::read_file(base + dir + "/" + f.path().filename().string()))
             << dir << " " << f.path().filename();
+      }
   }
   EXPECT_EQ(summary(base + "/one")["devices"].size(), 1u);
   r = run_with(base + "/twice", {}, {"--device", "0,0"});
@@ -408,10 +410,12 @@ TEST(Ensemble, TraceHasASpanForEveryStageOfEveryPair) {
     if (e.at("pid") == 2) device_tracks.insert(e.at("tid").get<int>());
     if (name == "member_products") members.insert(pair);
     else stages_of_pair[pair.substr(0, pair.find(' '))].insert(name);
-    if (name == "align") EXPECT_NE(pair.find(" -> "), std::string::npos) << "the members' labels: " << pair;
+    if (name == "align") {
+      EXPECT_NE(pair.find(" -> "), std::string::npos) << "the members' labels: " << pair;
+    }
   }
   EXPECT_EQ(members.size(), 3u);
-  ASSERT_EQ(stages_of_pair.size(), 9u);
+  ASSERT_EQ(stages_of_pair.size(), 6u) << "the 6 off-diagonal pairs (a member against itself runs no stage)";
   for (const auto& [pair, stages] : stages_of_pair)
     for (const char* s : {"align", "lattice", "gvf", "map", "refine", "measure"}) EXPECT_TRUE(stages.count(s)) << pair << " " << s;
   EXPECT_EQ(device_tracks, (std::set<int>{0}));
