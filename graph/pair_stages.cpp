@@ -17,11 +17,15 @@ double now_ms() {
   return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
 }
 
+}  // namespace
+
 MappingOptions mapping_options(const PairOptions& o) {
   MappingOptions mo = o.mapping;
   mo.iso = o.density.iso;
   return mo;
 }
+
+namespace {
 
 void check_voxel_budget(const MemberProducts& S, const MemberProducts& T, const Lattice& l,
                         const PairOptions& o) {
@@ -67,56 +71,73 @@ PairField gvf_stage(const PairGeometry& g, const PairOptions& o, const ocl::Cont
   return f;
 }
 
-PairMapping map_stage(const MemberProducts& S, const PairAlignment& a, const PairGeometry& g,
-                      const PairField& f, const PairOptions& o, const ocl::Context* ctx) {
+PairMapping map_start(const MemberProducts& S, const PairAlignment& a) {
   PairMapping m;
-  const double t0 = now_ms();
   const RigidTransform& R = a.alignment.source_to_target;
   const Mesh& source_mesh = S.surface.mesh;
   m.source_vertices = source_mesh.positions.size();
   m.source_in_T.resize(source_mesh.positions.size());
   for (std::size_t v = 0; v < m.source_in_T.size(); ++v) m.source_in_T[v] = R.apply(source_mesh.positions[v]);
-  VertexPaths paths = deform_onto(m.source_in_T, f.gvf, g.density_T, mapping_options(o), ctx);
-  m.t_map = now_ms() - t0;
+  m.mapped.triangles = source_mesh.triangles;
+  return m;
+}
+
+void map_finish(PairMapping& m, VertexPaths paths) {
   m.map_iterations = paths.iterations, m.map_unconverged = paths.unconverged;
   m.mapped.positions = std::move(paths.position);
-  m.mapped.triangles = source_mesh.triangles;
   m.g = std::move(paths.g);
   m.converged = std::move(paths.converged);
+}
+
+PairMapping map_stage(const MemberProducts& S, const PairAlignment& a, const PairGeometry& g,
+                      const PairField& f, const PairOptions& o, const ocl::Context* ctx) {
+  const double t0 = now_ms();
+  PairMapping m = map_start(S, a);
+  map_finish(m, deform_onto(m.source_in_T, f.gvf, g.density_T, mapping_options(o), ctx));
+  m.t_map = now_ms() - t0;
   return m;
+}
+
+std::optional<RefineLevel> refine_split(PairMapping& m, const PairGeometry& g, const PairOptions& o) {
+  if (m.refinement_levels >= o.refinement.max_level) return std::nullopt;
+  const double t0 = now_ms();
+  Subdivision sub = subdivide(m.mapped.positions, m.mapped.triangles, o.refinement.max_edge * g.lattice.spacing);
+  RefineLevel level;
+  level.midpoints.resize(sub.edge_parents.size());
+  for (std::size_t e = 0; e < level.midpoints.size(); ++e)
+    level.midpoints[e] =
+        (m.mapped.positions[sub.edge_parents[e][0]] + m.mapped.positions[sub.edge_parents[e][1]]) * 0.5f;
+  level.triangles = std::move(sub.triangles);
+  m.t_sub += now_ms() - t0;
+  if (level.midpoints.empty()) return std::nullopt;
+  return level;
+}
+
+void refine_append(PairMapping& m, RefineLevel level, const VertexPaths& onto_T, const VertexPaths& back_to_S) {
+  const double t0 = now_ms();
+  for (std::size_t e = 0; e < level.midpoints.size(); ++e) {
+    m.mapped.positions.push_back(onto_T.position[e]);
+    m.source_in_T.push_back(back_to_S.position[e]);
+    m.g.push_back(back_to_S.g[e]);
+    m.converged.push_back(onto_T.converged[e] && back_to_S.converged[e]);
+  }
+  m.mapped.triangles = std::move(level.triangles);
+  m.refined_vertices += level.midpoints.size();
+  m.backtrack_unconverged += back_to_S.unconverged;
+  ++m.refinement_levels;
+  m.t_sub += now_ms() - t0;
 }
 
 PairMapping refine_stage(const PairMapping& in, const PairGeometry& g, const PairField& f,
                          const PairOptions& o, const ocl::Context* ctx) {
   PairMapping m = in;
   const MappingOptions mo = mapping_options(o);
-  for (int level = 0; level < o.refinement.max_level; ++level) {
-    double t0 = now_ms();
-    Subdivision sub = subdivide(m.mapped.positions, m.mapped.triangles,
-                                o.refinement.max_edge * g.lattice.spacing);
-    std::vector<Vec3> midpoints(sub.edge_parents.size());
-    for (std::size_t e = 0; e < midpoints.size(); ++e)
-      midpoints[e] = (m.mapped.positions[sub.edge_parents[e][0]] + m.mapped.positions[sub.edge_parents[e][1]]) * 0.5f;
-    m.t_sub += now_ms() - t0;
-    if (midpoints.empty()) break;
-
-    t0 = now_ms();
-    const VertexPaths onto_T = deform_onto(midpoints, f.gvf, g.density_T, mo, ctx);
+  while (std::optional<RefineLevel> level = refine_split(m, g, o)) {
+    const double t0 = now_ms();
+    const VertexPaths onto_T = deform_onto(level->midpoints, f.gvf, g.density_T, mo, ctx);
     const VertexPaths back_to_S = deform_onto(onto_T.position, f.gvf, g.density_S, mo, ctx);
     m.t_back += now_ms() - t0;
-
-    t0 = now_ms();
-    for (std::size_t e = 0; e < midpoints.size(); ++e) {
-      m.mapped.positions.push_back(onto_T.position[e]);
-      m.source_in_T.push_back(back_to_S.position[e]);
-      m.g.push_back(back_to_S.g[e]);
-      m.converged.push_back(onto_T.converged[e] && back_to_S.converged[e]);
-    }
-    m.mapped.triangles = std::move(sub.triangles);
-    m.refined_vertices += midpoints.size();
-    m.backtrack_unconverged += back_to_S.unconverged;
-    ++m.refinement_levels;
-    m.t_sub += now_ms() - t0;
+    refine_append(m, std::move(*level), onto_T, back_to_S);
   }
   return m;
 }

@@ -4,7 +4,9 @@
 // once made, so stages share them through shared_ptr<const ...>.
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "graph/pair_chain.hpp"
@@ -13,6 +15,9 @@ namespace surfdiff {
 
 // Where a stage runs: on the host's cores, or enqueuing kernels on an OpenCL device.
 enum class StagePlace { Host, Device };
+
+// The mapping options of a pair (its isovalue set from the density's).
+MappingOptions mapping_options(const PairOptions& o);
 
 // align: S's rigid transform onto T (identity without alignment).
 struct PairAlignment {
@@ -54,6 +59,24 @@ struct PairMapping {
 };
 PairMapping map_stage(const MemberProducts& S, const PairAlignment& a, const PairGeometry& g,
                       const PairField& f, const PairOptions& o, const ocl::Context* ctx);
+// One refinement level in three parts: split (host) → the midpoints' walk onto T, then their
+// walk back onto S (device) → append (host). refine_stage runs them in turn; the stage graph
+// runs the walks asynchronously between the two host parts.
+struct RefineLevel {
+  std::vector<Triangle> triangles;  // the mesh after the split
+  std::vector<Vec3> midpoints;                          // of the long edges, on T
+};
+// The next level's split of m (its time added to m.t_sub), or nothing when m is final: the
+// last level is done, or no edge is longer than the bound.
+std::optional<RefineLevel> refine_split(PairMapping& m, const PairGeometry& g, const PairOptions& o);
+// The level's new vertices into m: positions onto T, their ends on S, g and convergence.
+void refine_append(PairMapping& m, RefineLevel level, const VertexPaths& onto_T, const VertexPaths& back_to_S);
+
+// map_stage in two parts, for a caller that runs the walk itself: S's vertices moved into T's
+// frame (the walk's start points), then the walk's paths into the mapping.
+PairMapping map_start(const MemberProducts& S, const PairAlignment& a);
+void map_finish(PairMapping& m, VertexPaths paths);
+
 // Refinement and transport, then backtracking, every level (starts from a copy of m).
 PairMapping refine_stage(const PairMapping& m, const PairGeometry& g, const PairField& f,
                          const PairOptions& o, const ocl::Context* ctx);

@@ -30,6 +30,20 @@ struct MemberMessage {
   std::exception_ptr error;
 };
 
+// The walkways (GVF and reach density per node) of a pair on its device: made by map, used by
+// map and refine, freed when the pair leaves its device.
+struct PairWalkways {
+  ocl::Buffer onto_T, back_to_S;
+};
+
+// A refinement level on its way: split, then (walked) both walks' paths.
+struct RefineWalks {
+  RefineLevel level;
+  bool walked = false;
+  VertexPaths onto_T, back_to_S;
+  double t_back = 0;  // ms, from the first walk's enqueue to the second's completion
+};
+
 // One pair on its way through the pair stages; each stage fills its own product.
 struct PairFlow {
   PairTask task;
@@ -38,6 +52,8 @@ struct PairFlow {
   std::shared_ptr<const PairGeometry> geometry;           // lattice
   std::shared_ptr<const PairField> field;                 // gvf
   std::shared_ptr<const PairMapping> mapping;             // map, then refine
+  std::shared_ptr<const PairWalkways> walkways;           // map (on the pair's device)
+  std::shared_ptr<const RefineWalks> refining;            // refine: the level in progress
   std::shared_ptr<const PairResult> result;               // measure
   std::string error;  // set: a stage failed, the later ones pass the message on
   int device = -1;    // the device its device stages ran on (index into the stage's devices)

@@ -8,6 +8,7 @@
 #include "opencl/blocking_waits.hpp"
 #include "opencl/error.hpp"
 #include "opencl/gvf.hpp"
+#include "opencl/mapping.hpp"
 
 namespace surfdiff {
 
@@ -180,7 +181,7 @@ auto stage_body(Step step, StagePlace place, const std::vector<ContextPool*>& de
   };
 }
 
-// The function_node stages, in order (gvf, the async_node, between lattice and map).
+// The function_node stages: align, lattice, measure (gvf, map and refine are asynchronous).
 std::vector<Step> pair_steps(std::shared_ptr<const PairOptions> o, bool member_times) {
   return {
       [o](PairFlow& p, const ocl::Context*) {
@@ -188,12 +189,6 @@ std::vector<Step> pair_steps(std::shared_ptr<const PairOptions> o, bool member_t
       },
       [o](PairFlow& p, const ocl::Context*) {
         p.geometry = std::make_shared<const PairGeometry>(lattice_stage(*p.source, *p.target, *p.alignment, *o));
-      },
-      [o](PairFlow& p, const ocl::Context* c) {
-        p.mapping = std::make_shared<const PairMapping>(map_stage(*p.source, *p.alignment, *p.geometry, *p.field, *o, c));
-      },
-      [o](PairFlow& p, const ocl::Context* c) {
-        p.mapping = std::make_shared<const PairMapping>(refine_stage(*p.mapping, *p.geometry, *p.field, *o, c));
       },
       [o, member_times](PairFlow& p, const ocl::Context*) {
         p.result = std::make_shared<const PairResult>(
@@ -204,7 +199,50 @@ std::vector<Step> pair_steps(std::shared_ptr<const PairOptions> o, bool member_t
   };
 }
 
-constexpr std::size_t kGvf = 2;  // the gvf stage's place in stages()
+// Drives a walk from the completion thread: each completed launch either enqueues the next
+// one or, once the end state is on the host, calls done there (with the error, if any).
+using WalkDone = std::function<void(std::exception_ptr)>;
+void drive_walk(CompletionThread& completion, std::shared_ptr<ocl::MapWalk> walk, cl_event e, const WalkDone& done,
+                const std::string& device) {
+  if (!e) {
+    done(nullptr);
+    return;
+  }
+  completion.when_complete(e, [&completion, walk, done, device](cl_int status) {
+    if (status != CL_COMPLETE) {
+      done(std::make_exception_ptr(std::runtime_error("the mapping walk on " + device + " failed: " +
+                                                      ocl::error_name(status))));
+      return;
+    }
+    cl_event next = nullptr;
+    try {
+      next = walk->advance();
+    } catch (...) {
+      done(std::current_exception());
+      return;
+    }
+    drive_walk(completion, walk, next, done, device);
+  });
+}
+
+// Starts the walk of start on reach's walkway; then(paths) runs on the completion thread.
+void start_walk(CompletionThread& completion, const ocl::Context& ctx, const ocl::Buffer& walkway,
+                std::shared_ptr<const std::vector<Vec3>> start, const PairField& f, const ScalarField& reach,
+                const MappingOptions& mo, std::function<void(VertexPaths)> then, std::function<void(std::exception_ptr)> fail) {
+  const DeviceWalk w = device_walk(*start, f.gvf, reach, mo);
+  auto walk = std::make_shared<ocl::MapWalk>(ctx, w.grid, walkway, w.xyz, w.schedule);
+  const cl_event first = walk->start();
+  drive_walk(completion, walk, first, [walk, start, then, fail](std::exception_ptr error) {
+    if (error) return fail(error);
+    try {
+      then(paths_from_run(*start, walk->take()));
+    } catch (...) {
+      fail(std::current_exception());
+    }
+  }, ctx.device().name);
+}
+
+constexpr std::size_t kAlign = 0, kLattice = 1, kGvf = 2, kMap = 3, kRefine = 4, kMeasure = 5;  // in stages()
 
 }  // namespace
 
@@ -218,22 +256,29 @@ PairStageNodes::PairStageNodes(tbb::flow::graph& g, const PairOptions& o, std::v
   if (devices_.empty()) throw std::invalid_argument("PairStageNodes: no device");
   for (std::size_t k = 0; k < stages().size(); ++k) waits_.push_back(std::make_unique<std::atomic<std::size_t>>(0));
   const std::vector<Step> steps = pair_steps(options_, include_member_times);
-  for (std::size_t k = 0, step = 0; k < stages().size(); ++k) {
-    if (k == kGvf) continue;
+  for (const std::size_t k : {kAlign, kLattice, kMeasure})
     nodes_.push_back(std::make_unique<Node>(g, tbb::flow::unlimited,
-                                            stage_body(steps[step++], stages()[k].place, devices_, *waits_[k],
+                                            stage_body(steps[nodes_.size()], stages()[k].place, devices_, *waits_[k],
                                                        trace_, stages()[k].name.c_str())));
-  }
   gvf_ = std::make_unique<AsyncNode>(g, tbb::flow::unlimited,
                                      [this](const PairFlow& in, AsyncNode::gateway_type& gw) { gvf_body(in, gw); });
+  map_ = std::make_unique<AsyncNode>(g, tbb::flow::unlimited,
+                                     [this](const PairFlow& in, AsyncNode::gateway_type& gw) { map_body(in, gw); });
+  refine_split_ = std::make_unique<RefineSplit>(
+      g, tbb::flow::unlimited,
+      [this](const PairFlow& in, RefineSplit::output_ports_type& ports) { refine_split_body(in, ports); });
+  refine_walks_ = std::make_unique<AsyncNode>(
+      g, tbb::flow::unlimited, [this](const PairFlow& in, AsyncNode::gateway_type& gw) { refine_walks_body(in, gw); });
   place_devices(g, slots_per_device);
-  tbb::flow::make_edge(*nodes_[0], *nodes_[1]);                       // align → lattice
-  tbb::flow::make_edge(*nodes_[1], *waiting_);                        // lattice → waiting for a device
-  tbb::flow::make_edge(*place_, *gvf_);                               // placed → gvf
-  tbb::flow::make_edge(*gvf_, *nodes_[2]);                            // gvf → map
-  tbb::flow::make_edge(*nodes_[2], *nodes_[3]);                       // map → refine
-  tbb::flow::make_edge(*nodes_[3], *release_);                        // refine → the slot back
-  tbb::flow::make_edge(tbb::flow::output_port<0>(*release_), *nodes_[4]);  // → measure
+  tbb::flow::make_edge(*nodes_[0], *nodes_[1]);                                // align → lattice
+  tbb::flow::make_edge(*nodes_[1], *waiting_);                                 // lattice → waiting for a device
+  tbb::flow::make_edge(*place_, *gvf_);                                        // placed → gvf
+  tbb::flow::make_edge(*gvf_, *map_);                                          // gvf → map
+  tbb::flow::make_edge(*map_, *refine_split_);                                 // map → refine
+  tbb::flow::make_edge(tbb::flow::output_port<0>(*refine_split_), *refine_walks_);  // a level's walks
+  tbb::flow::make_edge(*refine_walks_, *refine_split_);                        // … back to append
+  tbb::flow::make_edge(tbb::flow::output_port<1>(*refine_split_), *release_);  // refined: the slot back
+  tbb::flow::make_edge(tbb::flow::output_port<0>(*release_), *nodes_[2]);      // → measure
 }
 
 // waiting + free_slots → join (reserving: a pair leaves the queue only with a slot) → place;
@@ -268,6 +313,131 @@ std::size_t PairStageNodes::blocking_waits(const std::string& stage) const {
   for (std::size_t k = 0; k < stages().size(); ++k)
     if (stages()[k].name == stage) return waits_[k]->load();
   throw std::invalid_argument("no pair stage '" + stage + "'");
+}
+
+void PairStageNodes::run_async(const PairFlow& in, AsyncNode::gateway_type& gateway, std::size_t stage,
+                               const Start& start) {
+  if (!in.ok()) {
+    gateway.try_put(in);
+    return;
+  }
+  const CountBlockingWaits counting(*waits_[stage]);
+  const std::string name = stages()[stage].name;
+  const StageSpan span{trace_, stage == kMap ? "map enqueue" : "refine enqueue", in, devices_, false};
+  PairFlow p = in;
+  try {
+    ContextPool& pool = *devices_.at(std::size_t(std::max(0, p.device)));
+    std::shared_ptr<ContextPool::Lease> lease(new ContextPool::Lease(pool.acquire()));
+    const double t0_us = trace_ ? trace_->now_us() : 0;
+    gateway.reserve_wait();
+    try {
+      start(p, lease, [this, &gateway, lease, t0_us, name](PairFlow q) {
+        if (trace_)
+          trace_->device_span(std::max(0, q.device), lease->get()->device().name, name.c_str(), pair_name(q), t0_us,
+                              trace_->now_us());
+        gateway.try_put(q);
+        gateway.release_wait();
+      });
+    } catch (...) {
+      gateway.release_wait();
+      throw;
+    }
+  } catch (...) {
+    p.error = error_text(std::current_exception());
+    gateway.try_put(p);
+  }
+}
+
+// S's vertices onto T: both walkways made on the pair's device, then the walk (asynchronous).
+void PairStageNodes::map_body(const PairFlow& in, AsyncNode::gateway_type& gateway) {
+  run_async(in, gateway, kMap, [this](PairFlow& p, std::shared_ptr<ContextPool::Lease> lease,
+                                      std::function<void(PairFlow)> finish) {
+    const ocl::Context& ctx = *lease->get();
+    const PairGeometry& g = *p.geometry;
+    const PairField& f = *p.field;
+    const double t0 = now_ms();
+    auto m = std::make_shared<PairMapping>(map_start(*p.source, *p.alignment));
+    p.walkways = std::make_shared<const PairWalkways>(
+        PairWalkways{device_walkway(ctx, f.gvf, g.density_T), device_walkway(ctx, f.gvf, g.density_S)});
+    auto start = std::make_shared<const std::vector<Vec3>>(m->source_in_T);
+    start_walk(
+        completion_, ctx, p.walkways->onto_T, start, f, g.density_T, mapping_options(*options_),
+        [p, m, t0, finish](VertexPaths paths) {
+          map_finish(*m, std::move(paths));
+          m->t_map = now_ms() - t0;
+          PairFlow q = p;
+          q.mapping = m;
+          finish(q);
+        },
+        [p, finish](std::exception_ptr e) {
+          PairFlow q = p;
+          q.error = error_text(e);
+          finish(q);
+        });
+  });
+}
+
+// Host half of the refine loop: the last level's walks appended, then the next level's split
+// (port 0, to refine_walks) or, when refined, the pair on (port 1).
+void PairStageNodes::refine_split_body(const PairFlow& in, RefineSplit::output_ports_type& ports) {
+  PairFlow p = in;
+  if (p.ok()) {
+    const CountBlockingWaits counting(*waits_[kRefine]);
+    const StageSpan span{trace_, "refine", p, devices_, false};
+    try {
+      auto m = std::make_shared<PairMapping>(*p.mapping);
+      if (p.refining && p.refining->walked) {
+        m->t_back += p.refining->t_back;
+        refine_append(*m, p.refining->level, p.refining->onto_T, p.refining->back_to_S);
+      }
+      std::optional<RefineLevel> level = refine_split(*m, *p.geometry, *options_);
+      p.mapping = m;
+      p.refining.reset();
+      if (level) {
+        auto walks = std::make_shared<RefineWalks>();
+        walks->level = std::move(*level);
+        p.refining = walks;
+        std::get<0>(ports).try_put(p);
+        return;
+      }
+    } catch (...) {
+      p.error = error_text(std::current_exception());
+    }
+  }
+  p.refining.reset(), p.walkways.reset();
+  std::get<1>(ports).try_put(p);
+}
+
+// Device half of the refine loop: the level's midpoints onto T, then back onto S.
+void PairStageNodes::refine_walks_body(const PairFlow& in, AsyncNode::gateway_type& gateway) {
+  run_async(in, gateway, kRefine, [this](PairFlow& p, std::shared_ptr<ContextPool::Lease> lease,
+                                         std::function<void(PairFlow)> finish) {
+    const ocl::Context& ctx = *lease->get();
+    const double t0 = now_ms();
+    auto walks = std::make_shared<RefineWalks>(*p.refining);
+    const MappingOptions mo = mapping_options(*options_);
+    auto fail = [p, finish](std::exception_ptr e) {
+      PairFlow q = p;
+      q.error = error_text(e);
+      finish(q);
+    };
+    auto back = [this, &ctx, p, walks, mo, t0, finish, fail](VertexPaths onto) {
+      walks->onto_T = std::move(onto);
+      start_walk(completion_, ctx, p.walkways->back_to_S,
+                 std::make_shared<const std::vector<Vec3>>(walks->onto_T.position), *p.field, p.geometry->density_S, mo,
+                 [p, walks, t0, finish](VertexPaths paths) {
+                   walks->back_to_S = std::move(paths);
+                   walks->walked = true;
+                   walks->t_back = now_ms() - t0;
+                   PairFlow q = p;
+                   q.refining = walks;
+                   finish(q);
+                 },
+                 fail);
+    };
+    start_walk(completion_, ctx, p.walkways->onto_T, std::make_shared<const std::vector<Vec3>>(walks->level.midpoints),
+               *p.field, p.geometry->density_T, mo, back, fail);
+  });
 }
 
 // Enqueues the pair's GVF and returns; finish_gvf puts the pair on from the completion thread.

@@ -7,13 +7,16 @@
 //     without a thread, until both members are there) → PairFlow (source, target set).
 //     member_products (unlimited, device): structure → density → surface → potential, one
 //     member per message (prepare_member).
-//   PairStageNodes: PairFlow → align → lattice → gvf → map → refine → measure → PairFlow
-//     (result set; the intermediate products released). gvf is an async_node: its body
-//     enqueues the GVF, flushes and returns; the event's callback hands the pair to the
-//     completion thread, which puts it on through the node's gateway (reserve_wait before,
-//     release_wait after), so no worker waits for the device. With --gvf-tolerance > 0 (an
-//     early stop decided on the host) gvf runs synchronously instead. map and refine still wait
-//     for their kernels (their step counts depend on values read back); blocking_waits() shows it.
+//   PairStageNodes: PairFlow → align → lattice → (a free device slot) → gvf → map → refine →
+//     measure → PairFlow (result set; the intermediate products released). gvf, map and the
+//     refine walks are async_nodes: a body enqueues its commands, flushes and returns; the
+//     event's callback hands the pair to the completion thread, which enqueues the walk's next
+//     launch when vertices still move (the frozen count read back without blocking) or puts the
+//     pair on through the node's gateway (reserve_wait before, release_wait after), so no
+//     worker waits for the device. refine is a loop in the graph: refine_split (host: split the
+//     long edges, append the last level's walks) ⇄ refine_walks (device: midpoints onto T, then
+//     back onto S). With --gvf-tolerance > 0 (an early stop decided on the host) gvf runs
+//     synchronously. blocking_waits() counts what the workers wait for: 0 in every pair stage.
 #pragma once
 
 #include <memory>
@@ -90,7 +93,17 @@ private:
   using AsyncNode = tbb::flow::async_node<PairFlow, PairFlow>;
   using Placed = std::tuple<PairFlow, int>;
   using Release = tbb::flow::multifunction_node<PairFlow, std::tuple<PairFlow, int>>;
+  using RefineSplit = tbb::flow::multifunction_node<PairFlow, std::tuple<PairFlow, PairFlow>>;
   void gvf_body(const PairFlow& in, AsyncNode::gateway_type& gateway);
+  void map_body(const PairFlow& in, AsyncNode::gateway_type& gateway);
+  void refine_split_body(const PairFlow& in, RefineSplit::output_ports_type& ports);
+  void refine_walks_body(const PairFlow& in, AsyncNode::gateway_type& gateway);
+  // Runs f(p, device queue) on a leased queue of p's device, puts the pair on through the
+  // gateway when what it started completes (reserve_wait/release_wait around it), and turns an
+  // exception into the pair's error.
+  using Start = std::function<void(PairFlow& p, std::shared_ptr<ContextPool::Lease> lease,
+                                   std::function<void(PairFlow)> finish)>;
+  void run_async(const PairFlow& in, AsyncNode::gateway_type& gateway, std::size_t stage, const Start& start);
   void place_devices(tbb::flow::graph& g, std::size_t slots_per_device);
 
   tbb::flow::graph& graph_;
@@ -99,7 +112,8 @@ private:
   Trace* trace_ = nullptr;
   std::vector<std::unique_ptr<std::atomic<std::size_t>>> waits_;  // per stage
   std::vector<std::unique_ptr<Node>> nodes_;                      // the function_node stages
-  std::unique_ptr<AsyncNode> gvf_;
+  std::unique_ptr<AsyncNode> gvf_, map_, refine_walks_;
+  std::unique_ptr<RefineSplit> refine_split_;
   std::unique_ptr<tbb::flow::queue_node<PairFlow>> waiting_;   // pairs waiting for a device
   std::unique_ptr<tbb::flow::queue_node<int>> free_slots_;     // one token per free device slot
   std::unique_ptr<tbb::flow::join_node<Placed, tbb::flow::reserving>> join_;

@@ -245,9 +245,10 @@ private:
 
 }  // namespace
 
-VertexPaths deform_onto(const std::vector<Vec3>& start, const GvfField& field,
-                        const ScalarField& reach_density, const MappingOptions& options,
-                        const ocl::Context* ctx) {
+namespace {
+
+void check_walk_inputs(const std::vector<Vec3>& start, const GvfField& field, const ScalarField& reach_density,
+                       const MappingOptions& options) {
   options.validate();
   const Lattice& l = reach_density.lattice;
   if (!(field.lattice == l))
@@ -258,39 +259,13 @@ VertexPaths deform_onto(const std::vector<Vec3>& start, const GvfField& field,
   for (std::size_t v = 0; v < start.size(); ++v)
     if (!std::isfinite(start[v].x) || !std::isfinite(start[v].y) || !std::isfinite(start[v].z))
       throw std::invalid_argument("deform_onto: start point " + std::to_string(v) + " is not finite");
+}
 
-  const std::size_t n = start.size();
-  VertexPaths out;
-  out.position = start;
-  out.g.assign(n, 0.0f);
-  out.converged.assign(n, 0);
-  out.steps.assign(n, 0);
-  out.crossings.assign(n, 0);
-  std::vector<int> status(n, kMoving);
-
-  if (!ctx) {
-    const std::vector<float> walkway = pack_walkway(field, reach_density);
-    const Walker walker(walkway, l, options);
-    for (std::size_t v = 0; v < n; ++v)
-      status[v] = walker.walk(out.position[v], out.g[v], out.steps[v], out.crossings[v]);
-  } else {
-    const ocl::MapGrid grid{l.origin.x, l.origin.y, l.origin.z, l.spacing, l.nx, l.ny, l.nz};
-    const ocl::MapSchedule schedule{options.initial_step * l.spacing, options.freeze_step * l.spacing,
-                                    options.max_iterations, options.check_every, options.iso};
-    std::vector<float> xyz(3 * n);
-    for (std::size_t v = 0; v < n; ++v)
-      for (int a = 0; a < 3; ++a) xyz[3 * v + a] = start[v][a];
-    thread_local WalkwayCache cache;
-    const ocl::MapRun run = ocl::deform_on_device(*ctx, grid, cache.get(*ctx, field, reach_density), xyz, schedule);
-    for (std::size_t v = 0; v < n; ++v) {
-      out.position[v] = Vec3(run.pos_g[4 * v], run.pos_g[4 * v + 1], run.pos_g[4 * v + 2]);
-      out.g[v] = run.pos_g[4 * v + 3];
-      status[v] = run.status[v];
-      out.steps[v] = run.steps[v];
-      out.crossings[v] = run.crossings[v];
-    }
-  }
+// Each path's end state as VertexPaths counts it.
+void count_ends(VertexPaths& out, const std::vector<int>& status) {
+  const std::size_t n = status.size();
   out.end.resize(n);
+  out.converged.assign(n, 0);
   for (std::size_t v = 0; v < n; ++v) {
     out.end[v] = static_cast<PathEnd>(status[v]);
     out.converged[v] = status[v] == kFrozen ? 1 : 0;
@@ -300,6 +275,72 @@ VertexPaths deform_onto(const std::vector<Vec3>& start, const GvfField& field,
     out.unconverged += !out.converged[v];
     out.iterations = std::max(out.iterations, out.steps[v]);
   }
+}
+
+}  // namespace
+
+DeviceWalk device_walk(const std::vector<Vec3>& start, const GvfField& field, const ScalarField& reach_density,
+                       const MappingOptions& options) {
+  check_walk_inputs(start, field, reach_density, options);
+  const Lattice& l = reach_density.lattice;
+  DeviceWalk w;
+  w.grid = ocl::MapGrid{l.origin.x, l.origin.y, l.origin.z, l.spacing, l.nx, l.ny, l.nz};
+  w.schedule = ocl::MapSchedule{options.initial_step * l.spacing, options.freeze_step * l.spacing,
+                                options.max_iterations, options.check_every, options.iso};
+  w.xyz.resize(3 * start.size());
+  for (std::size_t v = 0; v < start.size(); ++v)
+    for (int a = 0; a < 3; ++a) w.xyz[3 * v + a] = start[v][a];
+  return w;
+}
+
+ocl::Buffer device_walkway(const ocl::Context& ctx, const GvfField& field, const ScalarField& reach_density) {
+  if (field.device && WalkwayCache::on_context(*field.device, ctx)) {
+    const Lattice& l = reach_density.lattice;
+    const ocl::MapGrid grid{l.origin.x, l.origin.y, l.origin.z, l.spacing, l.nx, l.ny, l.nz};
+    return ocl::walkway_enqueued(ctx, grid, *field.device, reach_density.values);
+  }
+  return ocl::walkway_copied(ctx, pack_walkway(field, reach_density));
+}
+
+VertexPaths paths_from_run(const std::vector<Vec3>& start, const ocl::MapRun& run) {
+  const std::size_t n = start.size();
+  VertexPaths out;
+  out.position.resize(n);
+  out.g.resize(n);
+  out.steps.resize(n);
+  out.crossings.resize(n);
+  for (std::size_t v = 0; v < n; ++v) {
+    out.position[v] = Vec3(run.pos_g[4 * v], run.pos_g[4 * v + 1], run.pos_g[4 * v + 2]);
+    out.g[v] = run.pos_g[4 * v + 3];
+    out.steps[v] = run.steps[v];
+    out.crossings[v] = run.crossings[v];
+  }
+  count_ends(out, run.status);
+  return out;
+}
+
+VertexPaths deform_onto(const std::vector<Vec3>& start, const GvfField& field,
+                        const ScalarField& reach_density, const MappingOptions& options,
+                        const ocl::Context* ctx) {
+  if (ctx) {
+    const DeviceWalk w = device_walk(start, field, reach_density, options);
+    thread_local WalkwayCache cache;
+    return paths_from_run(start, ocl::deform_on_device(*ctx, w.grid, cache.get(*ctx, field, reach_density), w.xyz,
+                                                       w.schedule));
+  }
+  check_walk_inputs(start, field, reach_density, options);
+  const std::size_t n = start.size();
+  VertexPaths out;
+  out.position = start;
+  out.g.assign(n, 0.0f);
+  out.steps.assign(n, 0);
+  out.crossings.assign(n, 0);
+  std::vector<int> status(n, kMoving);
+  const std::vector<float> walkway = pack_walkway(field, reach_density);
+  const Walker walker(walkway, reach_density.lattice, options);
+  for (std::size_t v = 0; v < n; ++v)
+    status[v] = walker.walk(out.position[v], out.g[v], out.steps[v], out.crossings[v]);
+  count_ends(out, status);
   return out;
 }
 

@@ -8,12 +8,9 @@
 #include "nodes/lattice.hpp"     // for ScalarField
 #include "nodes/two_way_gvf.hpp" // for GvfField
 #include "nodes/vec3.hpp"        // for Vec3
+#include "opencl/mapping.hpp"    // for MapGrid, MapSchedule, MapRun
 
 namespace surfdiff {
-
-namespace ocl {
-class Context;
-}
 
 struct MappingOptions {
   float initial_step = 0.1f;  // first step, × Δ (paper: 0.1·Δ; the original used 1 Å)
@@ -68,5 +65,23 @@ struct VertexPaths {
 VertexPaths deform_onto(const std::vector<Vec3>& start, const GvfField& field,
                         const ScalarField& reach_density, const MappingOptions& options,
                         const ocl::Context* ctx);
+
+// deform_onto on a device in parts, for a caller that does not wait for the device (graph/'s
+// map and refine stages drive an ocl::MapWalk from event callbacks). deform_onto(ctx) is
+// device_walk → ocl::deform_on_device on its walkway → paths_from_run, so both give the same
+// paths bit for bit.
+struct DeviceWalk {
+  ocl::MapGrid grid;
+  ocl::MapSchedule schedule;
+  std::vector<float> xyz;  // 3 floats per start point, Å
+};
+// The walk's inputs as the kernels take them; checks as deform_onto does.
+DeviceWalk device_walk(const std::vector<Vec3>& start, const GvfField& field, const ScalarField& reach_density,
+                       const MappingOptions& options);
+// The walkway buffer (v and ρ_reach per node) on ctx, made without a blocking call: packed by
+// a kernel from field.device when the field is on ctx's context, else packed here and copied.
+ocl::Buffer device_walkway(const ocl::Context& ctx, const GvfField& field, const ScalarField& reach_density);
+// The paths from the kernels' end state (start: the walk's start points).
+VertexPaths paths_from_run(const std::vector<Vec3>& start, const ocl::MapRun& run);
 
 }  // namespace surfdiff

@@ -256,6 +256,14 @@ Buffer Context::buffer(std::size_t bytes, cl_mem_flags flags) const {
   return Buffer(m, bytes);
 }
 
+Buffer Context::copy_of(const void* data, std::size_t bytes, cl_mem_flags flags) const {
+  if (bytes == 0) return buffer(0, flags);
+  cl_int err = CL_SUCCESS;
+  cl_mem m = clCreateBuffer(rt_->context, flags | CL_MEM_COPY_HOST_PTR, bytes, const_cast<void*>(data), &err);
+  check(err, ("clCreateBuffer(" + std::to_string(bytes) + " bytes, copied)").c_str());
+  return Buffer(m, bytes);
+}
+
 void Context::write(const Buffer& b, const void* data, std::size_t bytes, std::size_t offset) const {
   note_blocking_wait();
   check(clEnqueueWriteBuffer(queue_, b.get(), CL_TRUE, offset, bytes, data, 0, nullptr, nullptr),

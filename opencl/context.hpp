@@ -115,6 +115,9 @@ public:
   cl_command_queue queue() const { return queue_; }
 
   Buffer buffer(std::size_t bytes, cl_mem_flags flags = CL_MEM_READ_WRITE) const;
+  // A buffer holding a copy of bytes at data, made when the buffer is (CL_MEM_COPY_HOST_PTR):
+  // no command, no wait; data may go as soon as this returns.
+  Buffer copy_of(const void* data, std::size_t bytes, cl_mem_flags flags = CL_MEM_READ_WRITE) const;
   template <class T>
   Buffer upload(const std::vector<T>& data, cl_mem_flags flags = CL_MEM_READ_WRITE) const {
     Buffer b = buffer(std::max<std::size_t>(1, data.size()) * sizeof(T), flags);

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 
+#include "opencl/blocking_waits.hpp"
+#include "opencl/error.hpp"
+
 namespace surfdiff::ocl {
 
 Buffer walkway(const Context& ctx, const MapGrid& grid, const Buffer& field, const Buffer& reach) {
@@ -13,61 +16,125 @@ Buffer walkway(const Context& ctx, const MapGrid& grid, const Buffer& field, con
   return out;
 }
 
+Buffer walkway_enqueued(const Context& ctx, const MapGrid& grid, const Buffer& field, const std::vector<float>& reach) {
+  const std::size_t nodes = grid.nodes();
+  const Buffer reach_buffer = ctx.copy_of(reach.data(), reach.size() * sizeof(float), CL_MEM_READ_ONLY);
+  Buffer out = ctx.buffer(nodes * 4 * sizeof(cl_float));
+  Kernel pack = ctx.kernel("mapping.cl", "map_pack");
+  pack.args(field, reach_buffer, out, cl_uint(nodes));
+  ctx.launch(pack, nodes, 64);  // the queue keeps reach_buffer until the kernel has run
+  return out;
+}
+
+Buffer walkway_copied(const Context& ctx, const std::vector<float>& packed) {
+  return ctx.copy_of(packed.data(), packed.size() * sizeof(float), CL_MEM_READ_ONLY);
+}
+
+MapWalk::MapWalk(const Context& ctx, const MapGrid& grid, const Buffer& walkway, const std::vector<float>& start,
+                 const MapSchedule& schedule)
+    : ctx_(ctx), grid_(grid), walkway_(walkway), schedule_(schedule), n_(start.size() / 3) {
+  run_.pos_g.assign(4 * n_, 0.0f);
+  run_.status.assign(n_, 0);
+  run_.steps.assign(n_, 0);
+  run_.crossings.assign(n_, 0);
+  for (std::size_t v = 0; v < n_; ++v)
+    for (int a = 0; a < 3; ++a) run_.pos_g[4 * v + a] = start[3 * v + a];
+}
+
+MapWalk::~MapWalk() {
+  if (event_) clReleaseEvent(event_);
+}
+
+void MapWalk::hold(cl_event e) {
+  if (event_) clReleaseEvent(event_);
+  event_ = e;
+}
+
+cl_event MapWalk::read_frozen() {
+  cl_event e = nullptr;
+  check(clEnqueueReadBuffer(ctx_.queue(), frozen_.get(), CL_FALSE, 0, sizeof(done_vertices_), &done_vertices_, 0,
+                            nullptr, &e),
+        "clEnqueueReadBuffer(frozen)");
+  hold(e);
+  check(clFlush(ctx_.queue()), "clFlush");
+  return e;
+}
+
+cl_event MapWalk::read_end_state() {
+  state_host_.resize(4 * n_);
+  check(clEnqueueReadBuffer(ctx_.queue(), pos_.get(), CL_FALSE, 0, run_.pos_g.size() * sizeof(float),
+                            run_.pos_g.data(), 0, nullptr, nullptr),
+        "clEnqueueReadBuffer(positions)");
+  cl_event e = nullptr;
+  check(clEnqueueReadBuffer(ctx_.queue(), state_.get(), CL_FALSE, 0, state_host_.size() * sizeof(cl_int),
+                            state_host_.data(), 0, nullptr, &e),
+        "clEnqueueReadBuffer(state)");
+  hold(e);
+  check(clFlush(ctx_.queue()), "clFlush");
+  return e;
+}
+
+cl_event MapWalk::start() {
+  if (n_ == 0) {
+    phase_ = Phase::Done;
+    return nullptr;
+  }
+  pos_ = ctx_.copy_of(run_.pos_g.data(), run_.pos_g.size() * sizeof(float));
+  walk_ = ctx_.buffer(n_ * 2 * sizeof(cl_float));
+  last_ = ctx_.buffer(n_ * 4 * sizeof(cl_float));
+  state_ = ctx_.buffer(n_ * 4 * sizeof(cl_int));
+  frozen_ = ctx_.buffer(sizeof(cl_uint));
+  ctx_.fill_zero(frozen_);
+  Kernel init = ctx_.kernel("mapping.cl", "map_init");
+  init.args(pos_, walk_, last_, state_, walkway_, cl_float(grid_.ox), cl_float(grid_.oy), cl_float(grid_.oz),
+            cl_float(1.0f / grid_.spacing), cl_float(grid_.spacing), cl_int(grid_.nx), cl_int(grid_.ny),
+            cl_int(grid_.nz), cl_float(schedule_.iso), cl_float(schedule_.initial_step),
+            cl_float(schedule_.freeze_bound), frozen_, cl_uint(n_));
+  ctx_.launch(init, n_, 64);
+  steps_ = ctx_.kernel("mapping.cl", "map_steps");
+  chunk_ = std::max(1, schedule_.check_every);
+  phase_ = Phase::Walking;
+  return read_frozen();
+}
+
+// After the last event: another launch while vertices move and steps are left (the chunk
+// doubles once fewer than 1 % move), then the end state's read, then nothing.
+cl_event MapWalk::advance() {
+  if (phase_ == Phase::Reading) {
+    for (std::size_t v = 0; v < n_; ++v) {
+      run_.crossings[v] = state_host_[4 * v + 0];
+      run_.status[v] = state_host_[4 * v + 1];
+      run_.steps[v] = state_host_[4 * v + 2];
+    }
+    phase_ = Phase::Done;
+  }
+  if (phase_ != Phase::Walking) return nullptr;
+  const cl_uint count = cl_uint(n_);
+  if (taken_ >= schedule_.max_iterations || done_vertices_ >= count) {
+    phase_ = Phase::Reading;
+    return read_end_state();
+  }
+  if (std::size_t(count - done_vertices_) * 100 < n_ && chunk_ < (1 << 20)) chunk_ *= 2;
+  chunk_ = std::min(chunk_, schedule_.max_iterations - taken_);
+  steps_.args(pos_, walk_, last_, state_, walkway_, cl_float(grid_.ox), cl_float(grid_.oy), cl_float(grid_.oz),
+              cl_float(1.0f / grid_.spacing), cl_int(grid_.nx), cl_int(grid_.ny), cl_int(grid_.nz),
+              cl_float(schedule_.iso), cl_float(schedule_.freeze_bound), cl_int(chunk_), frozen_, count);
+  ctx_.launch(steps_, n_, 64);
+  taken_ += chunk_;
+  ++run_.launches;
+  return read_frozen();
+}
+
+MapRun MapWalk::take() { return std::move(run_); }
+
 MapRun deform_on_device(const Context& ctx, const MapGrid& grid, const Buffer& walkway,
                         const std::vector<float>& start, const MapSchedule& schedule) {
-  const std::size_t n = start.size() / 3;
-  MapRun run;
-  run.pos_g.assign(4 * n, 0.0f);
-  run.status.assign(n, 0);
-  run.steps.assign(n, 0);
-  run.crossings.assign(n, 0);
-  if (n == 0) return run;
-  for (std::size_t v = 0; v < n; ++v)
-    for (int a = 0; a < 3; ++a) run.pos_g[4 * v + a] = start[3 * v + a];
-
-  Buffer pos = ctx.upload(run.pos_g);
-  Buffer walk = ctx.buffer(n * 2 * sizeof(cl_float));
-  Buffer last = ctx.buffer(n * 4 * sizeof(cl_float));
-  Buffer state = ctx.buffer(n * 4 * sizeof(cl_int));
-  Buffer frozen = ctx.buffer(sizeof(cl_uint));
-  ctx.fill_zero(frozen);
-  const cl_float inv = 1.0f / grid.spacing;
-  const cl_uint count = static_cast<cl_uint>(n);
-
-  Kernel init = ctx.kernel("mapping.cl", "map_init");
-  init.args(pos, walk, last, state, walkway, cl_float(grid.ox), cl_float(grid.oy), cl_float(grid.oz), inv,
-            cl_float(grid.spacing), cl_int(grid.nx), cl_int(grid.ny), cl_int(grid.nz),
-            cl_float(schedule.iso), cl_float(schedule.initial_step),
-            cl_float(schedule.freeze_bound), frozen, count);
-  ctx.launch(init, n, 64);
-  cl_uint done_vertices = 0;
-  ctx.read(frozen, &done_vertices, sizeof(done_vertices));
-
-  Kernel steps = ctx.kernel("mapping.cl", "map_steps");
-  const int every = std::max(1, schedule.check_every);
-  int taken = 0, chunk = every;
-  while (taken < schedule.max_iterations && done_vertices < count) {
-    if (std::size_t(count - done_vertices) * 100 < n && chunk < (1 << 20)) chunk *= 2;
-    chunk = std::min(chunk, schedule.max_iterations - taken);
-    steps.args(pos, walk, last, state, walkway, cl_float(grid.ox), cl_float(grid.oy),
-               cl_float(grid.oz), inv, cl_int(grid.nx), cl_int(grid.ny), cl_int(grid.nz),
-               cl_float(schedule.iso), cl_float(schedule.freeze_bound), cl_int(chunk), frozen,
-               count);
-    ctx.launch(steps, n, 64);
-    ctx.read(frozen, &done_vertices, sizeof(done_vertices));
-    taken += chunk;
-    ++run.launches;
+  MapWalk walk(ctx, grid, walkway, start, schedule);
+  for (cl_event e = walk.start(); e; e = walk.advance()) {
+    note_blocking_wait();
+    check(clWaitForEvents(1, &e), "clWaitForEvents(mapping)");
   }
-
-  ctx.download(pos, run.pos_g);
-  std::vector<cl_int> st(4 * n);
-  ctx.download(state, st);
-  for (std::size_t v = 0; v < n; ++v) {
-    run.crossings[v] = st[4 * v + 0];
-    run.status[v] = st[4 * v + 1];
-    run.steps[v] = st[4 * v + 2];
-  }
-  return run;
+  return walk.take();
 }
 
 }  // namespace surfdiff::ocl

@@ -43,6 +43,49 @@ struct MapRun {
 // the device from a GVF field buffer (float4 vx, vy, vz, b) and a reach density (float).
 Buffer walkway(const Context& ctx, const MapGrid& grid, const Buffer& field, const Buffer& reach);
 
+// The same, without a blocking call: the reach density is copied into its buffer when the
+// buffer is made, and the pack kernel is enqueued, not waited for.
+Buffer walkway_enqueued(const Context& ctx, const MapGrid& grid, const Buffer& field, const std::vector<float>& reach);
+// A walkway packed on the host (pack_walkway's layout), copied into a new buffer.
+Buffer walkway_copied(const Context& ctx, const std::vector<float>& packed);
+
+// The walk of deform_on_device, one launch at a time, for callers that do not wait: start()
+// and each advance() enqueue their commands, flush, and return the event to wait for (by an
+// event callback, say) before the next advance(); advance() returns nullptr once the end state
+// is on the host, and take() then gives it. The commands and the launches' step counts are
+// deform_on_device's, so the results are the same bit for bit. ctx, walkway and this object
+// must outlive the last event; one thread at a time may call it.
+class MapWalk {
+public:
+  MapWalk(const Context& ctx, const MapGrid& grid, const Buffer& walkway, const std::vector<float>& start,
+          const MapSchedule& schedule);
+  ~MapWalk();
+  MapWalk(const MapWalk&) = delete;
+  MapWalk& operator=(const MapWalk&) = delete;
+  cl_event start();
+  cl_event advance();
+  MapRun take();
+
+private:
+  cl_event read_frozen();
+  cl_event read_end_state();
+  void hold(cl_event e);
+
+  const Context& ctx_;
+  MapGrid grid_;
+  const Buffer& walkway_;
+  MapSchedule schedule_;
+  std::size_t n_ = 0;
+  MapRun run_;
+  std::vector<cl_int> state_host_;
+  Buffer pos_, walk_, last_, state_, frozen_;
+  Kernel steps_;
+  cl_uint done_vertices_ = 0;
+  int taken_ = 0, chunk_ = 0;
+  enum class Phase { Idle, Walking, Reading, Done } phase_ = Phase::Idle;
+  cl_event event_ = nullptr;
+};
+
 // Walks every start point (3 floats a vertex, Å) on a walkway buffer.
 MapRun deform_on_device(const Context& ctx, const MapGrid& grid, const Buffer& walkway,
                         const std::vector<float>& start, const MapSchedule& schedule);

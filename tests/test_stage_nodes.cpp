@@ -12,6 +12,7 @@
 
 #include "graph/matrix_output.hpp"
 #include "graph/stage_nodes.hpp"
+#include "opencl/blocking_waits.hpp"
 #include "opencl/context.hpp"
 #include "opencl/gvf.hpp"
 #include "test_support.hpp"
@@ -19,6 +20,13 @@
 using namespace surfdiff;
 
 namespace {
+
+PairFlow flow(PairTask task, std::shared_ptr<const MemberProducts> S, std::shared_ptr<const MemberProducts> T) {
+  PairFlow p;
+  p.task = task;
+  p.source = std::move(S), p.target = std::move(T);
+  return p;
+}
 
 PairOptions fast_options() {
   PairOptions o;
@@ -63,9 +71,9 @@ TEST(StageNodes, PairStagesOnOwnGraphGiveComparePairsResultsAndFailuresAsValues)
   Sink sink(g);
   tbb::flow::make_edge(stages.output(), sink.node);
   tbb::flow::make_edge(failing.output(), sink.node);
-  stages.input().try_put(PairFlow{{0, 1}, S, T, {}, {}, {}, {}, {}, {}});
-  stages.input().try_put(PairFlow{{1, 0}, T, S, {}, {}, {}, {}, {}, {}});
-  failing.input().try_put(PairFlow{{0, 0}, S, S, {}, {}, {}, {}, {}, {}});
+  stages.input().try_put(flow({0, 1}, S, T));
+  stages.input().try_put(flow({1, 0}, T, S));
+  failing.input().try_put(flow({0, 0}, S, S));
   g.wait_for_all();
 
   ASSERT_EQ(sink.got.size(), 3u);
@@ -106,7 +114,7 @@ TEST(StageNodes, MemberStagesComputeEachMemberOnceAndPassItsErrorToItsPairs) {
   Sink sink(g);
   tbb::flow::make_edge(stages.output(), sink.node);
   for (std::size_t s = 0; s < 3; ++s)
-    for (std::size_t t = 0; t < 3; ++t) stages.input().try_put(PairFlow{{s, t}, {}, {}, {}, {}, {}, {}, {}, {}});
+    for (std::size_t t = 0; t < 3; ++t) stages.input().try_put(flow({s, t}, nullptr, nullptr));
   g.wait_for_all();
 
   ASSERT_EQ(sink.got.size(), 9u);
@@ -123,7 +131,9 @@ TEST(StageNodes, MemberStagesComputeEachMemberOnceAndPassItsErrorToItsPairs) {
   EXPECT_EQ(sink.got.at({0, 1}).source, sink.got.at({1, 0}).target) << "one shared copy of member 0";
 }
 
-TEST(StageNodes, GvfStageEnqueuesAndReturnsWithoutABlockingWait) {
+// No worker waits for a device: gvf, map and the refine walks enqueue and complete through
+// event callbacks, the host stages make no OpenCL call at all.
+TEST(StageNodes, NoPairStageMakesABlockingOpenCLWait) {
   const PairOptions o = fast_options();
   auto ctx = ocl::Context::create("auto");
   auto S = std::make_shared<const MemberProducts>(prepare_member(member("1ard"), o, "", ctx.get()));
@@ -133,12 +143,19 @@ TEST(StageNodes, GvfStageEnqueuesAndReturnsWithoutABlockingWait) {
   PairStageNodes stages(g, o, pool);
   Sink sink(g);
   tbb::flow::make_edge(stages.output(), sink.node);
-  for (int k = 0; k < 3; ++k) stages.input().try_put(PairFlow{{std::size_t(k), 1}, S, T, {}, {}, {}, {}, {}, {}});
+  for (int k = 0; k < 3; ++k) stages.input().try_put(flow({std::size_t(k), 1}, S, T));
   g.wait_for_all();
   ASSERT_EQ(sink.got.size(), 3u);
   for (const auto& [key, p] : sink.got) ASSERT_TRUE(p.ok()) << p.error;
-  EXPECT_EQ(stages.blocking_waits("gvf"), 0u);
-  for (const char* host : {"align", "lattice", "measure"}) EXPECT_EQ(stages.blocking_waits(host), 0u) << host;
+  for (const StageInfo& stage : PairStageNodes::stages()) {
+    EXPECT_EQ(stages.blocking_waits(stage.name), 0u) << stage.name;
+  }
+  // The same pairs through compare_pair's synchronous stages wait: the hook does count.
+  std::atomic<std::size_t> synchronous{0};
+  ocl::count_blocking_waits_into(&synchronous);
+  (void)compare_pair(*S, *T, o, ctx.get(), false);
+  ocl::count_blocking_waits_into(nullptr);
+  EXPECT_GT(synchronous.load(), 0u);
   EXPECT_THROW(stages.blocking_waits("nonsense"), std::invalid_argument);
 }
 

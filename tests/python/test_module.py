@@ -74,7 +74,7 @@ def cli_option_names(command):
 def test_the_options_are_the_clis(command):
     table = surfdiff.option_table(command)
     names = {name for name, _, _ in table}
-    expected = cli_option_names(command) - {"model", "source-model", "target-model", "vdb", "dot", "shard", "view",
+    expected = cli_option_names(command) - {"model", "source-model", "target-model", "vdb", "dot", "trace", "shard", "view",
                                             "view-frames", "screenshot"}
     if command == "surface":  # the surface command's own potential options (compare() takes them)
         expected -= {"potential", "potential-offset", "apbs-cache"}
