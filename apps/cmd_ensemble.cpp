@@ -113,6 +113,7 @@ int run_ensemble(Args& a) {
       std::printf("device %d (%s): %zu pairs", devices[d]->device().index, devices[d]->device().name.c_str(),
                   s.device_pairs[d]);
       if (d < s.device_busy.size()) std::printf(", busy %.0f %% of the wall time", 100 * s.device_busy[d]);
+      if (d < s.device_retired.size() && s.device_retired[d]) std::printf(", retired after failing pairs (summary.json says why)");
       std::printf("\n");
     }
   if (!a.trace.empty()) std::printf("trace written to %s\n", a.trace.c_str());

@@ -289,6 +289,8 @@ PairFlow EnsembleGraph::admit(const PairTask& t) {
 PairRecord EnsembleGraph::record(const PairFlow& p) {
   PairRecord rec;
   rec.source = p.task.source, rec.target = p.task.target;
+  rec.device = p.device;
+  rec.device_errors = p.device_errors;
   try {
     if (!p.ok()) throw std::runtime_error(p.error);
     if (p.task.source == p.task.target) {  // 0 by definition, not computed (self_pair_record says why)
@@ -302,7 +304,6 @@ PairRecord EnsembleGraph::record(const PairFlow& p) {
     rec.set_descriptors(r.global);
     rec.t_sum = r.times.sum();
     rec.vertices = r.mapped.positions.size();
-    rec.device = p.device;
     rec.ok = true;
     if (options_.pairs == PairSelection::Against) write_member_residues(dir_, p.task.source, r);
     if (options_.save_pairs)
@@ -385,6 +386,7 @@ EnsembleSummary EnsembleGraph::run(Interrupter* interrupter) {
   sum.peak_in_flight = peak_in_flight_.load();
   for (std::size_t i = 0; i < members_.size(); ++i) sum.member_computations.push_back(cache_.computations(i));
   sum.device_pairs.assign(pools_.size(), 0);
+  for (std::size_t d = 0; d < pools_.size(); ++d) sum.device_retired.push_back(pair_stages_.device_health(d).retired);
   for (const PairRecord& r : records_)
     if (r.ok && r.device >= 0 && std::size_t(r.device) < pools_.size()) ++sum.device_pairs[std::size_t(r.device)];
 
@@ -424,6 +426,10 @@ EnsembleSummary EnsembleGraph::run(Interrupter* interrupter) {
     const ocl::DeviceInfo& info = pools_[d]->base().device();
     summary["devices"].push_back({{"index", info.index}, {"name", info.name}, {"pairs", sum.device_pairs[d]}});
     if (d < sum.device_busy.size()) summary["devices"].back()["busy_fraction"] = sum.device_busy[d];
+    const DeviceHealth h = pair_stages_.device_health(d);
+    summary["devices"].back()["failed_pairs"] = h.failures;
+    summary["devices"].back()["retired"] = h.retired;
+    if (!h.last_error.empty()) summary["devices"].back()["last_error"] = h.last_error;
   }
   write_file_atomically(dir_ + "/summary.json", summary.dump(2) + "\n");
   return sum;

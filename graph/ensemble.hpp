@@ -60,6 +60,7 @@ struct EnsembleSummary {
   int threads = 0;
   std::vector<std::size_t> device_pairs;  // per device: the pairs this run computed there
   std::vector<double> device_busy;        // with a trace: per device, the fraction of the wall time busy
+  std::vector<bool> device_retired;       // per device: retired after failing pairs (DeviceHealth)
 };
 
 // Nodes: pairs (input) → limiter (max_in_flight pairs) → admit → the member stages

@@ -50,6 +50,7 @@ json to_json(const PairRecord& r) {
   j["t_sum"] = r.t_sum;
   j["vertices"] = r.vertices;
   if (r.device >= 0) j["device"] = r.device;
+  if (!r.device_errors.empty()) j["device_errors"] = r.device_errors;
   return j;
 }
 
@@ -66,6 +67,7 @@ PairRecord pair_record_from_json(const json& j) {
   r.t_sum = num(j, "t_sum");
   if (j.contains("vertices")) r.vertices = j["vertices"].get<std::size_t>();
   if (j.contains("device")) r.device = j["device"].get<int>();
+  if (j.contains("device_errors")) r.device_errors = j["device_errors"].get<std::string>();
   return r;
 }
 

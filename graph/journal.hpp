@@ -25,6 +25,7 @@ struct PairRecord {
   double t_sum = 0;           // ms, the pair's own phases (members' products excluded)
   std::size_t vertices = 0;   // mapped vertices after refinement
   int device = -1;            // index of the device (of the run's --device list) it ran on
+  std::string device_errors;  // devices that failed this pair before it ran on `device` (moved)
 
   static const std::vector<std::string>& descriptor_names();  // matrix_descriptor_names()
   double descriptor(std::size_t k) const { return values[k]; }

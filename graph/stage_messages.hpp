@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <exception>
 #include <memory>
 #include <string>
@@ -57,6 +58,11 @@ struct PairFlow {
   std::shared_ptr<const PairResult> result;               // measure
   std::string error;  // set: a stage failed, the later ones pass the message on
   int device = -1;    // the device its device stages ran on (index into the stage's devices)
+  // Placement's bookkeeping: the devices that failed it (bit d), what they said, and whether
+  // the pair had failed before it reached a device (then no device is to blame).
+  std::uint64_t failed_on = 0;
+  std::string device_errors;
+  bool failed_before_device = false;
   bool ok() const { return error.empty(); }
 };
 

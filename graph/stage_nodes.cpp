@@ -272,7 +272,7 @@ PairStageNodes::PairStageNodes(tbb::flow::graph& g, const PairOptions& o, std::v
   place_devices(g, slots_per_device);
   tbb::flow::make_edge(*nodes_[0], *nodes_[1]);                                // align → lattice
   tbb::flow::make_edge(*nodes_[1], *waiting_);                                 // lattice → waiting for a device
-  tbb::flow::make_edge(*place_, *gvf_);                                        // placed → gvf
+  tbb::flow::make_edge(tbb::flow::output_port<0>(*place_), *gvf_);            // placed → gvf
   tbb::flow::make_edge(*gvf_, *map_);                                          // gvf → map
   tbb::flow::make_edge(*map_, *refine_split_);                                 // map → refine
   tbb::flow::make_edge(tbb::flow::output_port<0>(*refine_split_), *refine_walks_);  // a level's walks
@@ -287,21 +287,86 @@ void PairStageNodes::place_devices(tbb::flow::graph& g, std::size_t slots_per_de
   waiting_ = std::make_unique<tbb::flow::queue_node<PairFlow>>(g);
   free_slots_ = std::make_unique<tbb::flow::queue_node<int>>(g);
   join_ = std::make_unique<tbb::flow::join_node<Placed, tbb::flow::reserving>>(g);
-  place_ = std::make_unique<tbb::flow::function_node<Placed, PairFlow>>(g, tbb::flow::unlimited, [](const Placed& in) {
-    PairFlow p = std::get<0>(in);
-    p.device = std::get<1>(in);
-    return p;
-  });
-  release_ = std::make_unique<Release>(g, tbb::flow::unlimited, [](const PairFlow& p, Release::output_ports_type& out) {
-    std::get<1>(out).try_put(p.device);
-    std::get<0>(out).try_put(p);
-  });
+  place_ = std::make_unique<Place>(g, tbb::flow::unlimited,
+                                   [this](const Placed& in, Place::output_ports_type& out) { place(in, out); });
+  release_ = std::make_unique<Release>(
+      g, tbb::flow::unlimited, [this](const PairFlow& p, Release::output_ports_type& out) { release(p, out); });
+  health_.assign(devices_.size(), DeviceHealth{});
+  tbb::flow::make_edge(tbb::flow::output_port<1>(*place_), *waiting_);
+  tbb::flow::make_edge(tbb::flow::output_port<2>(*release_), *waiting_);
   tbb::flow::make_edge(*waiting_, tbb::flow::input_port<0>(*join_));
   tbb::flow::make_edge(*free_slots_, tbb::flow::input_port<1>(*join_));
   tbb::flow::make_edge(*join_, *place_);
   tbb::flow::make_edge(tbb::flow::output_port<1>(*release_), *free_slots_);
   for (std::size_t s = 0; s < std::max<std::size_t>(1, slots_per_device); ++s)
     for (std::size_t d = 0; d < devices_.size(); ++d) free_slots_->try_put(int(d));
+}
+
+// A pair and a free slot of device d: on to d's stages, unless d was retired (the slot is
+// dropped and the pair waits for another) or the pair already failed on d (the slot goes back).
+void PairStageNodes::place(const Placed& in, Place::output_ports_type& out) {
+  PairFlow p = std::get<0>(in);
+  const int d = std::get<1>(in);
+  {
+    std::lock_guard<std::mutex> lock(health_mutex_);
+    if (health_[std::size_t(d)].retired) {
+      std::get<1>(out).try_put(p);
+      return;
+    }
+  }
+  if (p.failed_on & (std::uint64_t(1) << d)) {
+    std::get<1>(out).try_put(p);
+    free_slots_->try_put(d);
+    return;
+  }
+  p.device = d;
+  p.failed_before_device = !p.ok();
+  std::get<0>(out).try_put(p);
+}
+
+// After the pair's last device stage: its slot back (unless its device is retired now) and the
+// pair on, or, when its device failed it and another device is in service that it has not
+// failed on, the pair back to wait for that device, its device products dropped.
+void PairStageNodes::release(const PairFlow& in, Release::output_ports_type& out) {
+  PairFlow p = in;
+  const std::size_t d = std::size_t(std::max(0, p.device));
+  const bool device_failed = !p.ok() && !p.failed_before_device;
+  bool retry = false, keep_slot = true;
+  {
+    std::lock_guard<std::mutex> lock(health_mutex_);
+    DeviceHealth& h = health_[d];
+    if (!device_failed) {
+      if (p.ok()) h.in_a_row = 0;
+    } else {
+      ++h.failures, ++h.in_a_row, h.last_error = p.error;
+      p.failed_on |= std::uint64_t(1) << d;
+      std::size_t in_service = 0, untried = 0;
+      for (std::size_t k = 0; k < health_.size(); ++k) {
+        if (health_[k].retired) continue;
+        ++in_service;
+        untried += !(p.failed_on & (std::uint64_t(1) << k));
+      }
+      if (h.in_a_row >= 2 && in_service > 1) h.retired = true, --in_service, keep_slot = false;
+      retry = untried > 0 && devices_.size() <= 64;
+    }
+    if (h.retired) keep_slot = false;
+  }
+  if (keep_slot) std::get<1>(out).try_put(p.device);
+  if (!retry) {
+    std::get<0>(out).try_put(p);
+    return;
+  }
+  p.device_errors += (p.device_errors.empty() ? "" : "; ") + std::string("device ") + std::to_string(d) + " (" +
+                     devices_[d]->base().device().name + "): " + p.error;
+  p.error.clear();
+  p.field.reset(), p.mapping.reset(), p.walkways.reset(), p.refining.reset();
+  p.device = -1;
+  std::get<2>(out).try_put(p);
+}
+
+DeviceHealth PairStageNodes::device_health(std::size_t d) const {
+  std::lock_guard<std::mutex> lock(health_mutex_);
+  return health_.at(d);
 }
 
 PairStageNodes::~PairStageNodes() { graph_.wait_for_all(); }

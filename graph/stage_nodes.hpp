@@ -20,6 +20,7 @@
 #pragma once
 
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,16 @@ private:
   tbb::flow::function_node<MemberRequest, MemberMessage> products_;
 };
 
+// A device's record in placement. A pair that fails in a device stage is moved to a device it
+// has not failed on, while one is left (its record then names what failed: device_errors);
+// a device that fails two pairs in a row is retired (given no more pairs) while another
+// device is in service, so the run completes on the others.
+struct DeviceHealth {
+  std::size_t failures = 0, in_a_row = 0;
+  bool retired = false;
+  std::string last_error;
+};
+
 class PairStageNodes {
 public:
   // include_member_times: add the members' t_vol and t_mesh to each pair's (a cold pair).
@@ -85,6 +96,8 @@ public:
   // Test hook: the blocking OpenCL calls (reads, writes, clFinish) a stage's bodies made on
   // the graph's workers so far (the completion thread's are not counted).
   std::size_t blocking_waits(const std::string& stage) const;
+  // What placement knows of device d: the pairs that failed there, and whether it was retired.
+  DeviceHealth device_health(std::size_t d) const;
   // Records a span per stage and pair into trace (nullptr: none); set before the graph runs.
   void set_trace(Trace* trace) { trace_ = trace; }
 
@@ -92,7 +105,10 @@ private:
   using Node = tbb::flow::function_node<PairFlow, PairFlow>;
   using AsyncNode = tbb::flow::async_node<PairFlow, PairFlow>;
   using Placed = std::tuple<PairFlow, int>;
-  using Release = tbb::flow::multifunction_node<PairFlow, std::tuple<PairFlow, int>>;
+  using Place = tbb::flow::multifunction_node<Placed, std::tuple<PairFlow, PairFlow>>;  // gvf, waiting
+  using Release = tbb::flow::multifunction_node<PairFlow, std::tuple<PairFlow, int, PairFlow>>;  // on, slot, retry
+  void place(const Placed& in, Place::output_ports_type& out);
+  void release(const PairFlow& in, Release::output_ports_type& out);
   using RefineSplit = tbb::flow::multifunction_node<PairFlow, std::tuple<PairFlow, PairFlow>>;
   void gvf_body(const PairFlow& in, AsyncNode::gateway_type& gateway);
   void map_body(const PairFlow& in, AsyncNode::gateway_type& gateway);
@@ -117,7 +133,9 @@ private:
   std::unique_ptr<tbb::flow::queue_node<PairFlow>> waiting_;   // pairs waiting for a device
   std::unique_ptr<tbb::flow::queue_node<int>> free_slots_;     // one token per free device slot
   std::unique_ptr<tbb::flow::join_node<Placed, tbb::flow::reserving>> join_;
-  std::unique_ptr<tbb::flow::function_node<Placed, PairFlow>> place_;
+  std::unique_ptr<Place> place_;
+  mutable std::mutex health_mutex_;
+  std::vector<DeviceHealth> health_;  // per device
   std::unique_ptr<Release> release_;                           // after refine: the slot back
   CompletionThread completion_;  // last: joined before the nodes go
 };

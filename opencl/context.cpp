@@ -304,8 +304,26 @@ Kernel Context::kernel_from_source(const std::string& label, const std::string& 
   return Kernel(k);
 }
 
+namespace {
+
+// Test hook: SURFDIFF_FAIL_DEVICE=N makes every kernel launch on device N (list_devices'
+// numbering) fail with CL_OUT_OF_RESOURCES, as a broken device or driver would; the tests use
+// it to show that the other devices finish the run.
+void fail_if_injected(const DeviceInfo& d) {
+  static const int failing = [] {
+    const char* e = std::getenv("SURFDIFF_FAIL_DEVICE");
+    return e && *e ? std::atoi(e) : -1;
+  }();
+  if (d.index == failing)
+    throw Error("clEnqueueNDRangeKernel on device " + std::to_string(d.index) + " (failure injected by SURFDIFF_FAIL_DEVICE)",
+                CL_OUT_OF_RESOURCES);
+}
+
+}  // namespace
+
 void Context::launch(const Kernel& k, std::size_t n, std::size_t local) const {
   if (n == 0) return;
+  fail_if_injected(rt_->device);
   const std::size_t global = (n + local - 1) / local * local;
   check(clEnqueueNDRangeKernel(queue_, k.get(), 1, nullptr, &global, &local, 0, nullptr, nullptr),
         "clEnqueueNDRangeKernel");
@@ -317,6 +335,7 @@ void Context::launch3d(const Kernel& k, const std::size_t n[3], const std::size_
     if (n[a] == 0) return;
     global[a] = (n[a] + local[a] - 1) / local[a] * local[a];
   }
+  fail_if_injected(rt_->device);
   check(clEnqueueNDRangeKernel(queue_, k.get(), 3, nullptr, global, local, 0, nullptr, nullptr),
         "clEnqueueNDRangeKernel(3d)");
 }

@@ -390,6 +390,64 @@ TEST(Ensemble, SeveralDevicesEachComputePairsAndGiveByteIdenticalMatrices) {
   EXPECT_NE(r.out.find("listed twice"), std::string::npos) << r.out;
 }
 
+// A device whose kernels fail (SURFDIFF_FAIL_DEVICE=1, one of two): its pairs move to the other
+// device, each moved pair's journal record names the failure, the device is retired after two
+// failures in a row, and the matrices are the one-device run's. With no device left to move to,
+// the pairs are recorded failed with the device's error, and the run still completes.
+TEST(Ensemble, ADeviceWhoseKernelsFailHasItsPairsMovedAndTheRunCompletes) {
+  const std::string base = test::scratch_dir("ensemble_failing_device");
+  const std::vector<std::string> members = {test::data("zinc_fingers/1ard.pdb"), test::data("zinc_fingers/1znf.pdb"),
+                                            test::data("zinc_fingers/2drp1.pdb"), test::data("zinc_fingers/5znf.pdb")};
+  auto run_with = [&](const std::string& dir, const std::string& failing, const std::string& device) {
+    std::vector<std::string> argv = {"env", "POCL_DEVICES=pthread pthread", "SURFDIFF_FAIL_DEVICE=" + failing};
+    const auto e = ensemble(dir, members, {"--spacing", "1.5", "--quiet", "--threads", "2", "--device", device});
+    argv.insert(argv.end(), e.begin(), e.end());
+    return test::run(argv);
+  };
+  auto r = run_with(base + "/one", "", "0");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  r = run_with(base + "/failing", "1", "all");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("retired"), std::string::npos) << r.out;
+  const nlohmann::json s = summary(base + "/failing");
+  EXPECT_EQ(s["pairs"]["failed"].get<int>(), 0) << s.dump();
+  EXPECT_TRUE(s["pairs"]["complete"].get<bool>());
+  ASSERT_EQ(s["devices"].size(), 2u);
+  EXPECT_FALSE(s["devices"][0]["retired"].get<bool>());
+  EXPECT_TRUE(s["devices"][1]["retired"].get<bool>());
+  EXPECT_EQ(s["devices"][1]["failed_pairs"].get<int>(), 2);
+  EXPECT_EQ(s["devices"][1]["pairs"].get<int>(), 0);
+  EXPECT_NE(s["devices"][1]["last_error"].get<std::string>().find("SURFDIFF_FAIL_DEVICE"), std::string::npos);
+  std::size_t moved = 0;
+  for (const std::string& line : test::lines_of(test::read_file(base + "/failing/journal.jsonl"))) {
+    const auto j = nlohmann::json::parse(line);
+    if (!j.contains("source") || j["source"] == j["target"]) continue;
+    EXPECT_TRUE(j["ok"].get<bool>()) << line;
+    EXPECT_EQ(j["device"].get<int>(), 0) << line;
+    if (j.contains("device_errors")) {
+      ++moved;
+      EXPECT_NE(j["device_errors"].get<std::string>().find("device 1"), std::string::npos) << line;
+    }
+  }
+  EXPECT_EQ(moved, 2u);
+  for (const auto& f : fs::directory_iterator(base + "/one"))
+    if (f.path().extension() == ".csv") {
+      EXPECT_EQ(test::read_file(f.path().string()), test::read_file(base + "/failing/" + f.path().filename().string()))
+          << f.path().filename();
+    }
+
+  // Only the failing device: every computed pair fails with its error; the run completes.
+  r = run_with(base + "/alone", "1", "1");
+  const nlohmann::json a = summary(base + "/alone");
+  EXPECT_EQ(a["pairs"]["failed"].get<int>(), 16) << a.dump();
+  EXPECT_TRUE(a["pairs"]["complete"].get<bool>());
+  for (const auto& f : a["failures"]) {
+    EXPECT_NE(f["error"].get<std::string>().find("SURFDIFF_FAIL_DEVICE"), std::string::npos) << f.dump();
+  }
+  const std::string journal = test::read_file(base + "/alone/journal.jsonl");
+  EXPECT_NE(journal.find("SURFDIFF_FAIL_DEVICE"), std::string::npos);
+}
+
 // --trace: valid Chrome trace-event JSON with a span of every pair stage for every pair, on
 // host worker tracks and a device-queue track, and each device's busy fraction in summary.json.
 TEST(Ensemble, TraceHasASpanForEveryStageOfEveryPair) {

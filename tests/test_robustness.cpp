@@ -456,6 +456,8 @@ Background start(std::vector<std::string> argv) {
 
 }  // namespace
 
+// Also with two devices (POCL_DEVICES="pthread pthread", --device all): the interrupted run and
+// its resume give the one-device matrices.
 TEST(Robustness, SigtermDuringEnsembleThenResumeIsIdentical) {
   const std::string base = test::scratch_dir("rob_sigterm");
   const std::vector<std::string> names = {"1ard", "1bboN", "1paa", "1sp1", "1sp2", "1znf", "3znf", "5znf"};
@@ -464,60 +466,71 @@ TEST(Robustness, SigtermDuringEnsembleThenResumeIsIdentical) {
   test::write_file(base + "/members.txt", list);
   const std::size_t pairs = names.size() * names.size();
   const std::vector<std::string> common = {"--spacing", "1.5", "--quiet", "--threads", "2"};
-  auto ensemble = [&](const std::string& out, bool resume) {
+  auto ensemble = [&](const std::string& out, bool resume, bool two_devices) {
     std::vector<std::string> argv = {test::surfdiff_binary(), "ensemble", base + "/members.txt", "-o", out};
     argv.insert(argv.end(), common.begin(), common.end());
     if (resume) argv.push_back("--resume");
+    if (two_devices) {
+      argv.insert(argv.begin(), {"/usr/bin/env", "POCL_DEVICES=pthread pthread"});
+      argv.insert(argv.end(), {"--device", "all"});
+    }
     return argv;
   };
-  const std::string whole = base + "/whole", cut = base + "/cut";
-  ASSERT_EQ(test::run(ensemble(whole, false)).exit_code, 0);
+  const std::string whole = base + "/whole";
+  ASSERT_EQ(test::run(ensemble(whole, false, false)).exit_code, 0);
+  for (const bool two_devices : {false, true}) {
+    SCOPED_TRACE(two_devices ? "two devices" : "one device");
+    const std::string cut = base + (two_devices ? "/cut_two_devices" : "/cut");
 
-  const Background run = start(ensemble(cut, false));
-  ASSERT_GT(run.pid, 0);
-  const pid_t pid = run.pid;
-  std::size_t lines = 0;
-  for (int wait = 0; wait < 12000 && lines < 1 + pairs / 3; ++wait) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    const std::string j = test::read_file(cut + "/journal.jsonl");
-    lines = std::size_t(std::count(j.begin(), j.end(), '\n'));
+    const Background run = start(ensemble(cut, false, two_devices));
+    ASSERT_GT(run.pid, 0);
+    const pid_t pid = run.pid;
+    std::size_t lines = 0;
+    for (int wait = 0; wait < 12000 && lines < 1 + pairs / 3; ++wait) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      const std::string j = test::read_file(cut + "/journal.jsonl");
+      lines = std::size_t(std::count(j.begin(), j.end(), '\n'));
+    }
+    ASSERT_GT(lines, 1u) << "no pair finished in time";
+    kill(pid, SIGTERM);
+    std::string out;
+    char buf[4096];
+    for (ssize_t n; (n = read(run.out, buf, sizeof buf)) > 0;) out.append(buf, std::size_t(n));
+    close(run.out);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by the signal instead of stopping cleanly: " << out;
+    EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << out;
+    EXPECT_NE(out.find("interrupted by signal 15"), std::string::npos) << out;
+    EXPECT_NE(out.find("--resume"), std::string::npos) << out;
+
+    // The journal is whole: a header, then one complete JSON record a line, no pair twice.
+    const std::string journal = test::read_file(cut + "/journal.jsonl");
+    ASSERT_FALSE(journal.empty());
+    EXPECT_EQ(journal.back(), '\n');
+    std::vector<std::string> records = lines_of(journal);
+    ASSERT_GE(records.size(), lines);
+    const std::size_t done = records.size() - 1;
+    EXPECT_LT(done, pairs);
+    std::set<std::pair<int, int>> seen;
+    for (std::size_t i = 1; i < records.size(); ++i) {
+      const auto j = nlohmann::json::parse(records[i]);  // throws (fails the test) on a torn line
+      EXPECT_TRUE(seen.insert({j["source"].get<int>(), j["target"].get<int>()}).second) << records[i];
+    }
+    const auto interrupted = nlohmann::json::parse(test::read_file(cut + "/summary.json"));
+    EXPECT_TRUE(interrupted["interrupted"].get<bool>());
+
+    const auto r = test::run(ensemble(cut, true, two_devices));
+    ASSERT_EQ(r.exit_code, 0) << r.out;
+    const auto s = nlohmann::json::parse(test::read_file(cut + "/summary.json"));
+    EXPECT_EQ(s["pairs"]["resumed"].get<std::size_t>(), done);
+    EXPECT_EQ(s["pairs"]["computed"].get<std::size_t>(), pairs - done);
+    for (const char* name : {"G.csv", "G_all.csv", "RMSD.csv", "unmapped_fraction.csv", "G_sym.csv"})
+      EXPECT_EQ(test::read_file(whole + "/" + name), test::read_file(cut + "/" + name)) << name;
+    if (two_devices) {
+      EXPECT_EQ(s["devices"].size(), 2u) << s.dump();
+    }
   }
-  ASSERT_GT(lines, 1u) << "no pair finished in time";
-  kill(pid, SIGTERM);
-  std::string out;
-  char buf[4096];
-  for (ssize_t n; (n = read(run.out, buf, sizeof buf)) > 0;) out.append(buf, std::size_t(n));
-  close(run.out);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status)) << "killed by the signal instead of stopping cleanly: " << out;
-  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << out;
-  EXPECT_NE(out.find("interrupted by signal 15"), std::string::npos) << out;
-  EXPECT_NE(out.find("--resume"), std::string::npos) << out;
-
-  // The journal is whole: a header, then one complete JSON record a line, no pair twice.
-  const std::string journal = test::read_file(cut + "/journal.jsonl");
-  ASSERT_FALSE(journal.empty());
-  EXPECT_EQ(journal.back(), '\n');
-  std::vector<std::string> records = lines_of(journal);
-  ASSERT_GE(records.size(), lines);
-  const std::size_t done = records.size() - 1;
-  EXPECT_LT(done, pairs);
-  std::set<std::pair<int, int>> seen;
-  for (std::size_t i = 1; i < records.size(); ++i) {
-    const auto j = nlohmann::json::parse(records[i]);  // throws (fails the test) on a torn line
-    EXPECT_TRUE(seen.insert({j["source"].get<int>(), j["target"].get<int>()}).second) << records[i];
-  }
-  const auto interrupted = nlohmann::json::parse(test::read_file(cut + "/summary.json"));
-  EXPECT_TRUE(interrupted["interrupted"].get<bool>());
-
-  const auto r = test::run(ensemble(cut, true));
-  ASSERT_EQ(r.exit_code, 0) << r.out;
-  const auto s = nlohmann::json::parse(test::read_file(cut + "/summary.json"));
-  EXPECT_EQ(s["pairs"]["resumed"].get<std::size_t>(), done);
-  EXPECT_EQ(s["pairs"]["computed"].get<std::size_t>(), pairs - done);
-  for (const char* name : {"G.csv", "G_all.csv", "RMSD.csv", "unmapped_fraction.csv", "G_sym.csv"})
-    EXPECT_EQ(test::read_file(whole + "/" + name), test::read_file(cut + "/" + name)) << name;
 }
 
 namespace {
