@@ -109,6 +109,35 @@ DeviceInfo choose_device(const std::string& choice_in) {
   return all[static_cast<std::size_t>(n)];
 }
 
+namespace {
+
+// "N:k": a sub-device of device N with k of its compute units (clCreateSubDevices, partition
+// by counts), e.g. to run a slower device beside its parent.
+DeviceInfo sub_device(const std::string& part) {
+  const std::size_t colon = part.find(':');
+  DeviceInfo d = choose_device(part.substr(0, colon));
+  const std::string units_text = part.substr(colon + 1);
+  char* end = nullptr;
+  const long units = std::strtol(units_text.c_str(), &end, 10);
+  if (units_text.empty() || *end || units < 1 || std::uint32_t(units) > d.compute_units)
+    throw Error("--device " + part + ": expected N:k with 1 <= k <= " + std::to_string(d.compute_units) +
+                " compute units of device " + std::to_string(d.index));
+  const cl_device_partition_property props[] = {CL_DEVICE_PARTITION_BY_COUNTS, cl_device_partition_property(units),
+                                                CL_DEVICE_PARTITION_BY_COUNTS_LIST_END, 0};
+  cl_device_id sub = nullptr;
+  cl_uint made = 0;
+  const cl_int err = clCreateSubDevices(d.device_id, props, 1, &sub, &made);
+  if (err != CL_SUCCESS || made != 1)
+    throw Error("--device " + part + ": device " + std::to_string(d.index) + " cannot be partitioned", err);
+  d.device_id = sub;  // held for the process's life, as the parent is
+  d.compute_units = std::uint32_t(units);
+  d.sub_units = std::uint32_t(units);
+  d.name += " (" + std::to_string(units) + " compute units)";
+  return d;
+}
+
+}  // namespace
+
 std::vector<DeviceInfo> choose_devices(const std::string& choice_in) {
   std::string choice = choice_in;
   if (choice.empty() || choice == "auto") {
@@ -120,9 +149,9 @@ std::vector<DeviceInfo> choose_devices(const std::string& choice_in) {
   std::stringstream parts(choice);
   std::string part;
   while (std::getline(parts, part, ',')) {
-    DeviceInfo d = choose_device(part.empty() ? "?" : part);
+    DeviceInfo d = part.find(':') != std::string::npos ? sub_device(part) : choose_device(part.empty() ? "?" : part);
     for (const DeviceInfo& o : out)
-      if (o.index == d.index) throw Error("--device " + choice + ": device " + std::to_string(d.index) + " is listed twice");
+      if (o.index == d.index && o.sub_units == d.sub_units) throw Error("--device " + choice + ": device " + std::to_string(d.index) + " is listed twice");
     out.push_back(std::move(d));
   }
   if (out.empty()) throw Error("--device '" + choice + "': no device named");

@@ -26,6 +26,7 @@ struct DeviceInfo {
   bool gpu = false;
   std::uint64_t global_mem_bytes = 0;
   std::uint32_t compute_units = 0;
+  std::uint32_t sub_units = 0;  // a sub-device of device `index` with this many units (--device N:k); 0: the whole device
   std::size_t max_work_group = 0;
   cl_platform_id platform_id = nullptr;
   cl_device_id device_id = nullptr;
@@ -40,7 +41,8 @@ DeviceInfo choose_device(const std::string& choice);
 
 // Several devices: "all" (every device), a comma-separated list of choose_device choices such as
 // "0,2", or one choice (a list of one). SURFDIFF_DEVICE applies when choice is "auto" or "".
-// Throws Error naming a device listed twice.
+// "N:k" is a sub-device of device N with k of its compute units (clCreateSubDevices). Throws
+// Error naming a device listed twice.
 std::vector<DeviceInfo> choose_devices(const std::string& choice);
 
 // Where kernel sources come from: SURFDIFF_KERNEL_DIR/<file> when that variable is set,

@@ -390,6 +390,37 @@ TEST(Ensemble, SeveralDevicesEachComputePairsAndGiveByteIdenticalMatrices) {
   EXPECT_NE(r.out.find("listed twice"), std::string::npos) << r.out;
 }
 
+// Two devices of unequal speed: device 0 whole (every compute unit) beside device 1 cut down
+// to one (--device 0,1:1, a sub-device): placement by readiness gives the faster more pairs,
+// and the matrices are the one-device run's within 1e-5 relative.
+TEST(Ensemble, TheFasterDeviceTakesMorePairs) {
+  const std::string base = test::scratch_dir("ensemble_unequal_devices");
+  auto run_with = [&](const std::string& dir, const std::string& device) {
+    std::vector<std::string> argv = {"env", "POCL_DEVICES=pthread pthread"};
+    const auto e = ensemble(dir, {test::data("zinc_fingers")}, {"--quiet", "--threads", "2", "--device", device});
+    argv.insert(argv.end(), e.begin(), e.end());
+    return test::run(argv);
+  };
+  auto r = run_with(base + "/unequal", "0,1:1");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json s = summary(base + "/unequal");
+  ASSERT_EQ(s["devices"].size(), 2u);
+  EXPECT_NE(s["devices"][1]["name"].get<std::string>().find("(1 compute units)"), std::string::npos) << s.dump();
+  const auto whole = s["devices"][0]["pairs"].get<std::size_t>(), cut = s["devices"][1]["pairs"].get<std::size_t>();
+  EXPECT_GT(cut, 0u) << "the slower device computes pairs too";
+  EXPECT_GT(whole, cut) << s["devices"].dump();
+  r = run_with(base + "/one", "0");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  for (const char* m : {"G.csv", "RMSD.csv", "unmapped_fraction.csv"}) {
+    const Matrix a = read(base + "/one/" + m), b = read(base + "/unequal/" + m);
+    ASSERT_EQ(a.m.size(), b.m.size()) << m;
+    for (std::size_t i = 0; i < a.m.size(); ++i)
+      for (std::size_t j = 0; j < a.m[i].size(); ++j) {
+        EXPECT_NEAR(a.m[i][j], b.m[i][j], 1e-5 * std::max(1.0, std::fabs(a.m[i][j]))) << m << " " << i << "," << j;
+      }
+  }
+}
+
 // A device whose kernels fail (SURFDIFF_FAIL_DEVICE=1, one of two): its pairs move to the other
 // device, each moved pair's journal record names the failure, the device is retired after two
 // failures in a row, and the matrices are the one-device run's. With no device left to move to,
