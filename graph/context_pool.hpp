@@ -3,6 +3,7 @@
 
 #include <memory>
 #include <mutex>
+#include <string>
 #include <vector>
 
 #include "opencl/context.hpp"
@@ -45,5 +46,14 @@ private:
   std::mutex mutex_;
   std::vector<std::shared_ptr<ocl::Context>> free_;
 };
+
+// The device list of PairStageNodes' several-device constructor, for programs that wire the
+// stage nodes themselves: one pool per context (InputError("--device") when there is none) ...
+std::vector<std::unique_ptr<ContextPool>> device_pools(std::vector<std::shared_ptr<ocl::Context>> devices);
+// ... or per device of an ocl::choose_devices choice ("all", "0,2", "auto", "cpu", "N"), each
+// with a context of its own.
+std::vector<std::unique_ptr<ContextPool>> device_pools(const std::string& choice);
+// The pools as the raw pointers PairStageNodes takes (the vector keeps owning them).
+std::vector<ContextPool*> pool_pointers(const std::vector<std::unique_ptr<ContextPool>>& pools);
 
 }  // namespace surfdiff

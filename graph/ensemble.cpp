@@ -134,23 +134,6 @@ EnsembleOptions with_residues_where_written(EnsembleOptions o) {
 
 }  // namespace
 
-namespace {
-
-std::vector<std::unique_ptr<ContextPool>> device_pools(std::vector<std::shared_ptr<ocl::Context>> devices) {
-  if (devices.empty()) throw InputError("--device", "no OpenCL device");
-  std::vector<std::unique_ptr<ContextPool>> pools;
-  for (auto& d : devices) pools.push_back(std::make_unique<ContextPool>(std::move(d)));
-  return pools;
-}
-
-std::vector<ContextPool*> pointers(const std::vector<std::unique_ptr<ContextPool>>& pools) {
-  std::vector<ContextPool*> out;
-  for (const auto& p : pools) out.push_back(p.get());
-  return out;
-}
-
-}  // namespace
-
 EnsembleGraph::EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, std::string out_dir,
                              std::shared_ptr<ocl::Context> ctx)
     : EnsembleGraph(std::move(members), std::move(o), std::move(out_dir),
@@ -200,7 +183,7 @@ EnsembleGraph::EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, 
                     if (p.ok() && p.task.source == p.task.target) std::get<1>(ports).try_put(p);
                     else std::get<0>(ports).try_put(p);
                   }),
-      pair_stages_(graph_, options_.pair, pointers(pools_)),
+      pair_stages_(graph_, options_.pair, pool_pointers(pools_)),
       record_(graph_, tbb::flow::unlimited, [this](const PairFlow& p) { return record(p); }),
       journal_node_(graph_, tbb::flow::serial,
                     [this](const PairRecord& r) {

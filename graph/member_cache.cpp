@@ -93,4 +93,10 @@ std::size_t MemberCache::resident() const {
   return lru_.size();
 }
 
+MemberCache::Compute prepare_members(std::vector<Structure> members, PairOptions o) {
+  auto m = std::make_shared<const std::vector<Structure>>(std::move(members));
+  auto options = std::make_shared<const PairOptions>(std::move(o));
+  return [m, options](std::size_t i, const ocl::Context* ctx) { return prepare_member(m->at(i), *options, "", ctx); };
+}
+
 }  // namespace surfdiff

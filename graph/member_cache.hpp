@@ -54,4 +54,9 @@ private:
   std::size_t capacity_;
 };
 
+// The Compute of a cache over these structures, for a program that builds its MemberCache
+// without EnsembleGraph: prepare_member(members[i], o, "", ctx). It owns its copy of the
+// structures and options; a member outside them throws std::out_of_range.
+MemberCache::Compute prepare_members(std::vector<Structure> members, PairOptions o);
+
 }  // namespace surfdiff
