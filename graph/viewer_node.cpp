@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "graph/pair_chain.hpp"
+#include "graph/pair_graph.hpp"
 #include "graph/pair_output.hpp"
 #include "nodes/error.hpp"
 #include "opencl/context.hpp"
@@ -101,13 +102,13 @@ std::string compute_ensemble_pair(const std::string& dir, std::size_t i, std::si
     throw InputError(dir, "the ensemble compared a custom attribute; its pairs cannot be recomputed here");
   const PairOptions o = pair_options_from_json(parameters, dir + "/summary.json parameters");
   o.validate();
-  const Structure s = reread_member(members[i], o.structure);
-  const Structure t = reread_member(members[j], o.structure);
-  const MemberProducts source = prepare_member(s, o, "", ctx);
-  const MemberProducts target = i == j ? source : prepare_member(t, o, "", ctx);
-  const PairResult r = compare_pair(source, target, o, ctx, false);
+  if (!ctx) throw InputError(dir, "computing a pair on demand needs an OpenCL device");
+  // The pair's two members (one when i == j) on a stage graph of the call's own.
+  std::vector<Structure> pair_members{reread_member(members[i], o.structure)};
+  if (i != j) pair_members.push_back(reread_member(members[j], o.structure));
+  const PairResult r = compare_on_stage_graph(std::move(pair_members), {0, i == j ? 0u : 1u}, o, ctx->fork());
   const std::string out = (fs::path(dir) / "pairs" / (std::to_string(i) + "_" + std::to_string(j))).string();
-  write_pair_outputs(out, r, o, ctx ? ctx->device().name : "serial");
+  write_pair_outputs(out, r, o, ctx->device().name);
   return out;
 }
 

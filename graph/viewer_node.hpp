@@ -35,9 +35,12 @@ std::unique_ptr<ViewerNode> make_viewer_node(tbb::flow::graph& g, std::shared_pt
 // Computes the pair (source i, target j) of the ensemble in dir and writes DIR/pairs/<i>_<j>/
 // (result.json, mapped.ply), as `ensemble --save-pairs` would; returns that directory. The
 // members and parameters come from DIR/journal.jsonl's header, else DIR/summary.json ("paths",
-// "members", "parameters"). Throws InputError(dir or the member's path, ...) when neither file
-// can be read, i or j is no member, the member cannot be re-read, or the ensemble compared a
-// custom attribute that cannot be rebuilt.
+// "members", "parameters"). The pair runs through the ensemble's stage nodes on a small graph of
+// its own (compare_on_stage_graph, graph/pair_graph.hpp) on a fork of ctx, and the call waits
+// for it: the viewer calls it off its render thread (render/viewer_ensemble.hpp). Throws
+// InputError(dir or the member's path, ...) when neither file can be read, i or j is no member,
+// the member cannot be re-read, the ensemble compared a custom attribute that cannot be
+// rebuilt, or ctx is null; std::runtime_error with the failing stage's error.
 std::string compute_ensemble_pair(const std::string& dir, std::size_t i, std::size_t j, const ocl::Context* ctx);
 
 }  // namespace surfdiff

@@ -1,23 +1,28 @@
 // The live viewer (SPEC §11): the thread-safe live matrix, the viewer node on a hand-made flow
 // graph, pair_options_from_json against pair_options_json, `surfdiff ensemble --view` under a
 // virtual display (xvfb-run -a) on three real zinc fingers, and a pair computed on demand by
-// `surfdiff view DIR --open I,J` that matches the ensemble's own G.csv cell, and the matrix the
-// viewers open on (not D_phi when the run had no potential; "no potential" instead of crosses).
+// `surfdiff view DIR --open I,J` that matches the ensemble's own G.csv cell and, through the stage
+// graph, compare_pair's result bit for bit, and the matrix the viewers open on (not D_phi when
+// the run had no potential; "no potential" instead of crosses).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <optional>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
+#include "graph/pair_graph.hpp"
 #include "graph/pair_output.hpp"
 #include "graph/viewer_node.hpp"
 #include "nodes/error.hpp"
+#include "opencl/context.hpp"
 #include "render/absent_descriptors.hpp"
 #include "render/matrix_csv.hpp"
 #include "render/matrix_plot.hpp"
@@ -221,6 +226,49 @@ TEST(ViewerLive, OpenComputesAMissingPairOnDemand) {
   // A second open finds it on disk.
   const auto again = test::run({"xvfb-run", "-a", test::surfdiff_binary(), "view", dir, "--open", "0,1", "--frames", "1"});
   EXPECT_NE(again.out.find("opened 1zaa1 -> 1zaa2"), std::string::npos) << again.out;
+}
+
+namespace {
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+}  // namespace
+
+// The on-demand pair runs through the stage graph (compare_on_stage_graph): the same bytes as
+// compare_pair on members prepared directly, in memory and in the files the viewer opens.
+TEST(ViewerNode, OnDemandPairThroughTheStageGraphEqualsComparePairBitForBit) {
+  const std::string& dir = plain_ensemble();
+  std::ifstream header_in(dir + "/journal.jsonl");
+  std::string header;
+  std::getline(header_in, header);
+  const PairOptions o = pair_options_from_json(nlohmann::json::parse(header)["parameters"], "journal header");
+  auto ctx = ocl::Context::create("auto");
+  const Structure s = read_structures(test::data(kFingers[1])).at(0), t = read_structures(test::data(kFingers[2])).at(0);
+  const PairResult direct = compare_pair(prepare_member(s, o, "", ctx.get()), prepare_member(t, o, "", ctx.get()), o,
+                                         ctx.get(), false);
+  const PairResult staged = compare_on_stage_graph({s, t}, {0, 1}, o, ctx);
+  ASSERT_EQ(staged.mapped.positions.size(), direct.mapped.positions.size());
+  EXPECT_EQ(std::memcmp(staged.mapped.positions.data(), direct.mapped.positions.data(),
+                        direct.mapped.positions.size() * sizeof(Vec3)), 0);
+  EXPECT_EQ(std::memcmp(&staged.global.G, &direct.global.G, sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(&staged.global.RMSD, &direct.global.RMSD, sizeof(double)), 0);
+
+  const std::string reference = test::scratch_dir("viewer_live_direct_pair");
+  write_pair_outputs(reference, direct, o, ctx->device().name);
+  const std::string on_demand = compute_ensemble_pair(dir, 1, 2, ctx.get());
+  EXPECT_EQ(on_demand, dir + "/pairs/1_2");
+  const std::string ply = file_bytes(on_demand + "/mapped.ply");
+  EXPECT_FALSE(ply.empty());
+  EXPECT_TRUE(ply == file_bytes(reference + "/mapped.ply")) << "mapped.ply differs";
+  const auto descriptors = [](const std::string& d) {
+    std::ifstream in(d + "/result.json");
+    return nlohmann::json::parse(in)["descriptors"];
+  };
+  EXPECT_EQ(descriptors(on_demand), descriptors(reference));
+  EXPECT_THROW(compute_ensemble_pair(dir, 1, 2, nullptr), InputError);
 }
 
 TEST(AbsentDescriptors, ARunWithoutAPotentialOpensOnGAndSaysNoPotential) {
