@@ -43,7 +43,10 @@ public:
     if (fs::exists(fs::path(dir) / "result.json")) open_pair(dir);
     ensemble_ = std::make_unique<EnsembleBrowser>(gl_, dir, options.plot, options.live, options.compute_pair);
     if (options.open_row >= 0 && options.open_col >= 0) {
-      if (auto pair = ensemble_->pick(std::size_t(options.open_row), std::size_t(options.open_col))) open_pair(*pair);
+      // At start-up the pair is awaited (its outcome is printed); a click later is not.
+      auto pair = ensemble_->pick(std::size_t(options.open_row), std::size_t(options.open_col));
+      if (!pair && ensemble_->computing()) pair = ensemble_->wait();
+      if (pair) open_pair(*pair);
       std::printf("%s\n", ensemble_->status().c_str());
     }
   }

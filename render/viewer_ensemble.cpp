@@ -1,6 +1,7 @@
 #include "render/viewer_ensemble.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 
@@ -110,22 +111,39 @@ std::optional<std::string> EnsembleBrowser::pick(std::size_t i, std::size_t j) {
     status_ = "opened " + m.labels[i] + " -> " + m.labels[j] + " (" + pair + ")";
     return pair;
   }
+  if (compute_ && computing()) {
+    status_ = "still computing " + pending_pair_ + " (one pair at a time)";
+    return std::nullopt;
+  }
   if (compute_) {
-    try {
-      const std::string computed = compute_(i, j);
-      status_ = "computed " + m.labels[i] + " -> " + m.labels[j] + " (" + computed + ")";
-      return computed;
-    } catch (const std::exception& e) {
-      status_ = "cannot compute " + m.labels[i] + " -> " + m.labels[j] + ": " + e.what();
-      return std::nullopt;
-    }
+    pending_pair_ = m.labels[i] + " -> " + m.labels[j];
+    pending_ = std::async(std::launch::async, compute_, i, j);  // the GUI thread draws on meanwhile
+    status_ = "computing " + pending_pair_ + " ...";
+    return std::nullopt;
   }
   status_ = m.labels[i] + " -> " + m.labels[j] + " is not computed yet (" + pair + " does not exist)";
   return std::nullopt;
 }
 
+std::optional<std::string> EnsembleBrowser::poll() {
+  if (!computing() || pending_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return std::nullopt;
+  try {
+    const std::string computed = pending_.get();
+    status_ = "computed " + pending_pair_ + " (" + computed + ")";
+    return computed;
+  } catch (const std::exception& e) {
+    status_ = "cannot compute " + pending_pair_ + ": " + e.what();
+    return std::nullopt;
+  }
+}
+
+std::optional<std::string> EnsembleBrowser::wait() {
+  if (computing()) pending_.wait();
+  return poll();
+}
+
 std::optional<std::string> EnsembleBrowser::draw_window() {
-  std::optional<std::string> open;
+  std::optional<std::string> open = poll();
   refresh_live();
   if (names_.empty()) return open;
   ImGui::SetNextWindowPos(ImVec2(10, 420), ImGuiCond_FirstUseEver);  // below the controls
@@ -159,7 +177,8 @@ std::optional<std::string> EnsembleBrowser::draw_window() {
       ImGui::Text("%s -> %s: %.4g", m.labels[i].c_str(), m.labels[j].c_str(), m.at(i, j));
       ImGui::EndTooltip();
     }
-    if (over && ImGui::IsItemClicked()) open = pick(i, j);
+    if (over && ImGui::IsItemClicked())
+      if (auto picked = pick(i, j)) open = picked;
   }
   if (!status_.empty()) ImGui::TextWrapped("%s", status_.c_str());
   ImGui::End();

@@ -4,10 +4,12 @@
 // The ensemble part of the viewer: the matrix plots of an ensemble directory (DIR/*.csv), or of a
 // live matrix filling while the ensemble runs, in a window where clicking a cell opens that
 // pair's 3D view from DIR/pairs/<i>_<j>/, computing it first through a callback when it is not
-// stored.
+// stored. The callback runs on a thread of its own, one pair at a time, while the window keeps
+// drawing; draw_window() polls it every frame and opens the pair once it is there.
 
 #include <cstdint>
 #include <functional>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -45,11 +47,19 @@ public:
   bool empty() const { return names_.empty(); }
   std::size_t members() const;  // of the matrix shown (0 when none could be read)
   // What a click on cell (source i, target j) does: the pair directory when it holds a computed
-  // pair or the compute callback made one, else nothing; status() says which.
+  // pair; else, with a compute callback, starts computing it on a thread of its own and returns
+  // nothing (poll() or wait() gives the directory when it is done; a click while a pair is being
+  // computed starts nothing); status() says which.
   std::optional<std::string> pick(std::size_t i, std::size_t j);
+  bool computing() const { return pending_.valid(); }
+  // The pair being computed, once its callback has returned (without waiting): its directory,
+  // or nothing when it failed (status() says why) or is not done yet.
+  std::optional<std::string> poll();
+  // The same, waiting for the callback (--open at start-up, which prints the outcome).
+  std::optional<std::string> wait();
   const std::string& status() const { return status_; }
   // Draws the ImGui window; returns the pair directory to open when a cell with a computed
-  // pair was clicked.
+  // pair was clicked or the pair computed for a click is done.
   std::optional<std::string> draw_window();
 
 private:
@@ -70,6 +80,8 @@ private:
   std::optional<MatrixPlot> plot_;
   unsigned texture_ = 0;
   std::string status_;
+  std::string pending_pair_;          // "A -> B", for the status line
+  std::future<std::string> pending_;  // the pair being computed (declared last: destroyed first, waiting for it)
 };
 
 }  // namespace surfdiff::render
