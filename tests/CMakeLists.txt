@@ -59,6 +59,11 @@ add_test(NAME embedding_example
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/embedding_example.sh" "${CMAKE_BINARY_DIR}"
                  "${SURFDIFF_SHARED_DATA}" "${CMAKE_SOURCE_DIR}")
 set_tests_properties(embedding_example PROPERTIES TIMEOUT 900)
+# A program with a flow graph of its own around the stage nodes, on two PoCL devices, against the CLI.
+add_test(NAME stream_frames_example
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/stream_frames_example.sh" "${CMAKE_BINARY_DIR}"
+                 "${SURFDIFF_SHARED_DATA}" "${CMAKE_SOURCE_DIR}" "$<TARGET_FILE:surfdiff>")
+set_tests_properties(stream_frames_example PROPERTIES TIMEOUT 300)
 
 
 # The soak's CI variant (scripts/soak; the full run is too long for CI): 3 frames of the XTC, all

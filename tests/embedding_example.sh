@@ -4,17 +4,8 @@
 set -euo pipefail
 build=$1 data=$2 source=$3
 work="$build/tests/scratch/embedding"
-rm -rf "$work" && mkdir -p "$work"
-cmake --install "$build" --prefix "$work/prefix" >/dev/null
-# A sanitized build tree (scripts/test-sanitized) installs libraries that need the ASan runtime
-# loaded first by every program that uses them: the example is then built with the same flags.
-flags=()
-if grep -q '^SURFDIFF_SANITIZE:BOOL=ON' "$build/CMakeCache.txt"; then
-  flags=(-DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer")
-fi
-cmake -S "$source/examples/embed_custom_attribute" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" \
-      -DCMAKE_BUILD_TYPE=Release "${flags[@]}" >/dev/null
-cmake --build "$work/build" -j2 >/dev/null
+source "$source/tests/build_example.sh"
+build_example "$build" "$source" embed_custom_attribute "$work"
 out="$work/out"
 "$work/build/hydrophobicity_matrix" "$out" "$data/zinc_fingers/1ard.pdb" "$data/zinc_fingers/1znf.pdb" \
     "$data/zinc_fingers/5znf.pdb" | tee "$work/log.txt"
