@@ -246,7 +246,8 @@ TEST(ViewerNode, OnDemandPairThroughTheStageGraphEqualsComparePairBitForBit) {
   std::getline(header_in, header);
   const PairOptions o = pair_options_from_json(nlohmann::json::parse(header)["parameters"], "journal header");
   auto ctx = ocl::Context::create("auto");
-  const Structure s = read_structures(test::data(kFingers[1])).at(0), t = read_structures(test::data(kFingers[2])).at(0);
+  const Structure s = read_structures(test::data(kFingers[1])).at(0);
+  const Structure t = read_structures(test::data(kFingers[2])).at(0);
   const PairResult direct = compare_pair(prepare_member(s, o, "", ctx.get()), prepare_member(t, o, "", ctx.get()), o,
                                          ctx.get(), false);
   const PairResult staged = compare_on_stage_graph({s, t}, {0, 1}, o, ctx);
