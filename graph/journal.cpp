@@ -108,7 +108,74 @@ json journal_descriptors(const json& h) {
   if (h.contains("descriptors")) return h["descriptors"];
   return json{"D_phi", "D_sign", "G", "D_phi_all", "D_sign_all", "G_all", "unmapped_fraction", "RMSD"};
 }
+
+// Throws InputError(path, ...) naming what differs unless the journal's header `was` has this
+// run's members, parameters and descriptors.
+void check_resumable(const std::string& path, const json& was, const json& now) {
+  if (was.at("members") != now.at("members"))
+    throw InputError(path, "the journal was written for other members (" +
+                               differences("members", was.at("members"), now.at("members")) + "); cannot resume");
+  if (was.at("parameters") != now.at("parameters"))
+    throw InputError(path, "the journal was written with other parameters (" +
+                               differences("", was.at("parameters"), now.at("parameters")) + "); cannot resume");
+  if (journal_descriptors(was) != now.at("descriptors"))
+    throw InputError(path, "the journal was written by a surfdiff with other descriptors (" +
+                               journal_descriptors(was).dump() + ", this one keeps " + now.at("descriptors").dump() +
+                               "); cannot resume, start anew without --resume");
+}
+
+// "cannot <what> the journal (<errno text>)", and "disk full" when it is.
+InputError journal_error(const std::string& path, const std::string& what, int error) {
+  return InputError(path, "cannot " + what + " the journal (" + std::strerror(error) +
+                              (error == ENOSPC ? ": disk full" : "") + ")");
+}
+
 }  // namespace
+
+json parse_journal_header(const std::string& line, const std::string& path) {
+  json h;
+  try {
+    h = json::parse(line);
+  } catch (const std::exception&) {
+    throw InputError(path, "the first line is not a surfdiff journal header");
+  }
+  if (!h.is_object() || !h.contains("surfdiff_journal") || !h.contains("members") || !h["members"].is_array() ||
+      !h.contains("parameters"))
+    throw InputError(path, "the first line is not a surfdiff journal header");
+  return h;
+}
+
+// Reads the records and member lines after the header; a line torn by a kill in mid-write is
+// left out (that pair is simply not finished).
+void Journal::read_records(std::istream& in) {
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    try {
+      json j = json::parse(line);
+      if (is_member_line(j)) {
+        const std::size_t i = j["member"].get<std::size_t>();
+        if (i >= member_written_.size()) member_written_.resize(i + 1, false);
+        if (!member_written_[i]) member_lines_.push_back(std::move(j));
+        member_written_[i] = true;
+      } else {
+        recorded_.push_back(pair_record_from_json(j));
+      }
+    } catch (const std::exception&) {
+    }
+  }
+}
+
+// Drops a torn tail so the next line starts cleanly: the good lines written anew.
+void Journal::rewrite(const json& header) {
+  std::ofstream out(path_ + ".tmp", std::ios::trunc);
+  out << header.dump() << "\n";
+  for (const json& m : member_lines_) out << m.dump() << "\n";
+  for (const PairRecord& r : recorded_) out << to_json(r).dump() << "\n";
+  out.close();
+  if (!out || std::rename((path_ + ".tmp").c_str(), path_.c_str()) != 0)
+    throw InputError(path_, "cannot rewrite the journal");
+}
 
 Journal::Journal(const std::string& path, const json& header_in, bool resume) : path_(path) {
   json header = header_in;
@@ -118,72 +185,32 @@ Journal::Journal(const std::string& path, const json& header_in, bool resume) : 
     std::ifstream in(path);
     std::string line;
     if (in && std::getline(in, line)) {
-      json h;
-      try {
-        h = json::parse(line);
-      } catch (const std::exception&) {
-        throw InputError(path, "the journal's first line is not a surfdiff journal header");
-      }
-      if (h.value("members", json()) != header.at("members"))
-        throw InputError(path, "the journal was written for other members (" +
-                                   differences("members", h.value("members", json()), header.at("members")) +
-                                   "); cannot resume");
-      if (h.value("parameters", json()) != header.at("parameters"))
-        throw InputError(path, "the journal was written with other parameters (" +
-                                   differences("", h.value("parameters", json()), header.at("parameters")) +
-                                   "); cannot resume");
-      if (journal_descriptors(h) != header["descriptors"])
-        throw InputError(path, "the journal was written by a surfdiff with other descriptors (" +
-                                   journal_descriptors(h).dump() + ", this one keeps " +
-                                   header["descriptors"].dump() + "); cannot resume, start anew without --resume");
+      check_resumable(path, parse_journal_header(line, path), header);
       fresh = false;
-      while (std::getline(in, line)) {
-        if (line.empty()) continue;
-        try {
-          json j = json::parse(line);
-          if (is_member_line(j)) {
-            const std::size_t i = j["member"].get<std::size_t>();
-            if (i >= member_written_.size()) member_written_.resize(i + 1, false);
-            if (!member_written_[i]) member_lines_.push_back(std::move(j));
-            member_written_[i] = true;
-          } else {
-            recorded_.push_back(pair_record_from_json(j));
-          }
-        } catch (const std::exception&) {
-          // A line torn by a kill in mid-write: that pair is simply not finished.
-        }
-      }
+      read_records(in);
     }
   }
-  if (!fresh) {
-    // Drop a torn tail so the next line starts cleanly: rewrite the good lines.
-    std::ofstream out(path + ".tmp", std::ios::trunc);
-    out << header.dump() << "\n";
-    for (const json& m : member_lines_) out << m.dump() << "\n";
-    for (const PairRecord& r : recorded_) out << to_json(r).dump() << "\n";
-    out.close();
-    if (!out || std::rename((path + ".tmp").c_str(), path.c_str()) != 0)
-      throw InputError(path, "cannot rewrite the journal");
-  }
+  if (!fresh) rewrite(header);
   file_ = std::fopen(path.c_str(), fresh ? "w" : "a");
-  if (!file_) throw InputError(path, std::string("cannot open the journal (") + std::strerror(errno) + ")");
-  if (fresh) {
-    const std::string h = header.dump() + "\n";
-    std::fwrite(h.data(), 1, h.size(), file_);
-    std::fflush(file_);
-  }
+  if (!file_) throw journal_error(path, "open", errno);
+  if (fresh) write_line(header.dump() + "\n");
 }
 
 Journal::~Journal() {
   if (file_) std::fclose(file_);
 }
 
+void Journal::write_line(const std::string& line) {
+  errno = 0;
+  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
+    throw journal_error(path_, "write", errno ? errno : EIO);
+  if (::fsync(::fileno(file_)) != 0) throw journal_error(path_, "fsync", errno);
+}
+
 void Journal::append(const PairRecord& r) {
   const std::string line = to_json(r).dump() + "\n";
   std::lock_guard<std::mutex> lock(mutex_);
-  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
-    throw InputError(path_, "cannot write the journal (disk full?)");
-  ::fsync(::fileno(file_));
+  write_line(line);
 }
 
 void Journal::append_member(std::size_t member, const json& record) {
@@ -193,9 +220,7 @@ void Journal::append_member(std::size_t member, const json& record) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (member < member_written_.size() && member_written_[member]) return;
   if (member >= member_written_.size()) member_written_.resize(member + 1, false);
-  if (std::fwrite(line.data(), 1, line.size(), file_) != line.size() || std::fflush(file_) != 0)
-    throw InputError(path_, "cannot write the journal (disk full?)");
-  ::fsync(::fileno(file_));
+  write_line(line);
   member_written_[member] = true;
 }
 

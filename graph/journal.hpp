@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdio>
+#include <iosfwd>
 #include <limits>
 #include <mutex>
 #include <string>
@@ -40,6 +41,11 @@ nlohmann::json to_json(const PairRecord& r);
 bool is_member_line(const nlohmann::json& j);
 PairRecord pair_record_from_json(const nlohmann::json& j);
 
+// A journal's first line parsed: an object with "surfdiff_journal", "members" (an array) and
+// "parameters", else InputError(path, "the first line is not a surfdiff journal header"). The
+// one reader of the header (resume, merge and the viewer's pair recomputation use it).
+nlohmann::json parse_journal_header(const std::string& line, const std::string& path);
+
 class Journal {
 public:
   // Opens path for appending. With resume, an existing journal must have the same header
@@ -55,12 +61,17 @@ public:
   // The pairs already recorded (resume), in file order; a torn last line is ignored.
   const std::vector<PairRecord>& recorded() const { return recorded_; }
   // Appends one line and flushes it to the OS (fsync every line: a finished pair survives a
-  // SIGKILL and a power cut alike). Thread-safe.
+  // SIGKILL and a power cut alike). Thread-safe. A failed write, flush or fsync throws
+  // InputError(path, "cannot write|fsync the journal (<strerror>)"), as the header's does.
   void append(const PairRecord& r);
   // Appends a member line (is_member_line), once per member and journal.
   void append_member(std::size_t member, const nlohmann::json& record);
 
 private:
+  void read_records(std::istream& in);
+  void rewrite(const nlohmann::json& header);
+  void write_line(const std::string& line);  // under mutex_ (or in the constructor)
+
   std::string path_;
   std::FILE* file_ = nullptr;
   std::mutex mutex_;

@@ -24,14 +24,7 @@ JournalContents read_journal(const std::string& path) {
   j.path = path;
   std::string line;
   if (!std::getline(in, line)) throw InputError(path, "empty file, not a surfdiff journal");
-  try {
-    j.header = json::parse(line);
-  } catch (const std::exception&) {
-    throw InputError(path, "the first line is not a surfdiff journal header");
-  }
-  if (!j.header.is_object() || !j.header.contains("surfdiff_journal") || !j.header.contains("members") ||
-      !j.header.contains("parameters") || !j.header["members"].is_array())
-    throw InputError(path, "the first line is not a surfdiff journal header");
+  j.header = parse_journal_header(line, path);
   std::vector<std::string> lines;
   while (std::getline(in, line))
     if (!line.empty()) lines.push_back(line);

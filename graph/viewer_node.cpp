@@ -48,17 +48,10 @@ void read_ensemble(const std::string& dir, std::vector<EnsembleMember>& members,
   std::ifstream in(journal);
   std::string line;
   if (in && std::getline(in, line)) {
-    json h;
-    try {
-      h = json::parse(line);
-    } catch (const std::exception&) {
-      throw InputError(journal, "the first line is not a surfdiff journal header");
-    }
-    if (!h.contains("members") || !h["members"].is_array() || !h.contains("parameters"))
-      throw InputError(journal, "the header has no members or parameters");
-    for (const json& m : h["members"])
+    const json h = parse_journal_header(line, journal);
+    for (const json& m : h.at("members"))
       members.push_back({m.value("path", std::string()), m.value("label", std::string()), m.value("model", 0)});
-    parameters = h["parameters"];
+    parameters = h.at("parameters");
     return;
   }
   std::ifstream sin(summary);

@@ -23,6 +23,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "graph/journal.hpp"
 #include "graph/output_lock.hpp"
 #include "nodes/dcd.hpp"
 #include "nodes/error.hpp"
@@ -703,6 +704,18 @@ TEST(Robustness, DiskFullMidEnsembleThenResumeIsIdentical) {
   EXPECT_EQ(s["pairs"]["resumed"].get<std::size_t>(), written.size() - 1);
   for (const char* name : {"G.csv", "G_all.csv", "RMSD.csv", "unmapped_fraction.csv", "G_sym.csv"})
     EXPECT_EQ(test::read_file(whole + "/" + name), test::read_file(out + "/" + name)) << name;
+}
+
+// A journal that cannot be written or synced says so at once, naming the file and the system's
+// reason, instead of dropping the pair silently: /dev/full refuses the header's bytes (ENOSPC),
+// /dev/null takes them but cannot fsync them (EINVAL: a character device has nothing to sync).
+TEST(Robustness, JournalWriteOrFsyncFailureNamesTheFileAndTheReason) {
+  const nlohmann::json header = {
+      {"surfdiff_journal", 1}, {"members", nlohmann::json::array()}, {"parameters", nlohmann::json::object()}};
+  expect_input_error([&] { Journal("/dev/full", header, false); }, "/dev/full",
+                     "cannot write the journal (" + std::string(std::strerror(ENOSPC)) + ": disk full)");
+  expect_input_error([&] { Journal("/dev/null", header, false); }, "/dev/null",
+                     "cannot fsync the journal (" + std::string(std::strerror(EINVAL)) + ")");
 }
 
 // Every input the fuzzers found a crash with (tests/regressions/<target>/) is read again the
