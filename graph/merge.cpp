@@ -9,7 +9,7 @@
 #include "graph/matrix_output.hpp"
 #include "graph/residue_output.hpp"
 #include "graph/output_lock.hpp"
-#include "nodes/atomic_file.hpp"
+#include "graph/summary_file.hpp"
 #include "nodes/error.hpp"
 
 namespace surfdiff {
@@ -102,28 +102,14 @@ void write_ensemble_outputs(const std::string& dir, const json& header, const st
   write_matrices(dir, labels, sorted);
   // MPI ranks write their pairs' residue files into this directory; shards' stay in theirs.
   if (header.at("parameters").value("pairs", std::string()) == "against") write_residue_tables(dir, labels);
+  SummaryContent summary;
+  summary.members = labels;
+  summary.paths = paths;
   const std::size_t planned = planned_pairs(header).size();
-  std::size_t failed = 0;
-  json failures = json::array();
-  for (const PairRecord& r : sorted)
-    if (!r.ok) {
-      ++failed;
-      failures.push_back({{"source", labels[r.source]}, {"target", labels[r.target]}, {"error", r.error}});
-    }
-  json summary = {
-      {"members", labels},
-      {"paths", paths},
-      {"pairs", {{"planned", planned}, {"recorded", sorted.size()}, {"failed", failed},
-                 {"complete", sorted.size() >= planned}}},
-      {"failures", failures},
-      {"parameters", header.at("parameters")},
-      {"descriptors", PairRecord::descriptor_names()},
-  };
-  for (const auto& [k, v] : extra.items()) {
-    if (summary.contains(k) && summary[k].is_object() && v.is_object()) summary[k].update(v);
-    else summary[k] = v;
-  }
-  write_file_atomically(dir + "/summary.json", summary.dump(2) + "\n");
+  summary.pairs = {{"planned", planned}, {"recorded", sorted.size()}, {"complete", sorted.size() >= planned}};
+  summary.parameters = header.at("parameters");
+  summary.extra = extra;
+  write_summary(dir, summary, sorted);
 }
 
 namespace {
@@ -137,14 +123,9 @@ std::string listed(const std::vector<std::string>& items, std::size_t cap) {
   if (items.size() > cap) s += ", and " + std::to_string(items.size() - cap) + " more";
   return s;
 }
-}  // namespace
 
-MergeSummary merge_shards(const std::vector<std::string>& inputs, const MergeOptions& o) {
-  if (inputs.empty()) throw InputError("merge", "no shard directories given");
-  MergeSummary sum;
-  sum.journals = find_shard_journals(inputs);
-  std::vector<JournalContents> journals;
-  for (const std::string& p : sum.journals) journals.push_back(read_journal(p));
+// Every journal has the first one's members and parameters.
+void check_one_header(const std::vector<JournalContents>& journals) {
   const JournalContents& first = journals.front();
   for (const JournalContents& j : journals) {
     if (j.header.at("members") != first.header.at("members"))
@@ -152,11 +133,13 @@ MergeSummary merge_shards(const std::vector<std::string>& inputs, const MergeOpt
     if (j.header.at("parameters") != first.header.at("parameters"))
       throw InputError(j.path, "written with other parameters than " + first.path + "; cannot merge");
   }
-  const json& header = first.header;
-  const std::size_t n = header.at("members").size();
+}
 
-  // Which journals hold each pair.
-  std::map<std::pair<std::size_t, std::size_t>, std::vector<std::size_t>> holders;
+// Which journals (indices) hold each pair.
+using Holders = std::map<std::pair<std::size_t, std::size_t>, std::vector<std::size_t>>;
+
+// The journals' records, the first of each pair, in journal and file order; `holders` filled.
+std::vector<PairRecord> distinct_records(const std::vector<JournalContents>& journals, Holders& holders) {
   std::vector<PairRecord> records;
   for (std::size_t k = 0; k < journals.size(); ++k)
     for (const PairRecord& r : journals[k].records) {
@@ -164,7 +147,15 @@ MergeSummary merge_shards(const std::vector<std::string>& inputs, const MergeOpt
       if (h.empty()) records.push_back(r);
       h.push_back(k);
     }
-  const std::vector<PairTask> plan = planned_pairs(header);
+  return records;
+}
+
+// Throws InputError(where, ...) unless the journals hold every planned pair exactly once and
+// nothing else: the missing pairs first, then the duplicated, then the unplanned.
+void check_every_pair_once(const std::vector<JournalContents>& journals, const Holders& holders,
+                           const std::vector<PairTask>& plan, const std::string& where, std::size_t cap) {
+  const json& header = journals.front().header;
+  const std::size_t n = header.at("members").size();
   std::vector<char> planned(n * n, 0);
   std::vector<std::string> missing, duplicated, unplanned;
   for (const PairTask& t : plan) {
@@ -175,38 +166,61 @@ MergeSummary merge_shards(const std::vector<std::string>& inputs, const MergeOpt
     const PairTask t{st.first, st.second};
     if (!planned[t.source * n + t.target]) unplanned.push_back(pair_name(header, t));
     if (h.size() > 1) {
-      std::string where;
-      for (std::size_t k : h) where += (where.empty() ? "" : " and ") + fs::path(journals[k].path).filename().string();
-      duplicated.push_back(pair_name(header, t) + " (in " + where + ")");
+      std::string in;
+      for (std::size_t k : h) in += (in.empty() ? "" : " and ") + fs::path(journals[k].path).filename().string();
+      duplicated.push_back(pair_name(header, t) + " (in " + in + ")");
     }
   }
   if (!missing.empty())
-    throw InputError(inputs.front(), std::to_string(missing.size()) + " of " + std::to_string(plan.size()) +
-                                         " pairs missing from the shard journals: " + listed(missing, o.max_listed));
+    throw InputError(where, std::to_string(missing.size()) + " of " + std::to_string(plan.size()) +
+                                " pairs missing from the shard journals: " + listed(missing, cap));
   if (!duplicated.empty())
-    throw InputError(inputs.front(), std::to_string(duplicated.size()) + " pairs recorded more than once: " +
-                                         listed(duplicated, o.max_listed));
+    throw InputError(where, std::to_string(duplicated.size()) + " pairs recorded more than once: " + listed(duplicated, cap));
   if (!unplanned.empty())
-    throw InputError(inputs.front(), std::to_string(unplanned.size()) + " recorded pairs are not in the plan: " +
-                                         listed(unplanned, o.max_listed));
+    throw InputError(where, std::to_string(unplanned.size()) + " recorded pairs are not in the plan: " +
+                                listed(unplanned, cap));
+}
 
-  sum.output = o.output;
-  if (sum.output.empty()) {
-    std::error_code ec;
-    sum.output = fs::is_directory(inputs.front(), ec) ? inputs.front() : fs::path(inputs.front()).parent_path().string();
-    if (sum.output.empty()) sum.output = ".";
-  }
-  const OutputLock lock(sum.output, "matrices");  // one writer of the matrices per directory
+// Where the merged outputs go: o.output, else the first input directory (a file's directory).
+std::string merge_output(const std::vector<std::string>& inputs, const MergeOptions& o) {
+  if (!o.output.empty()) return o.output;
+  std::error_code ec;
+  std::string out = fs::is_directory(inputs.front(), ec) ? inputs.front() : fs::path(inputs.front()).parent_path().string();
+  return out.empty() ? "." : out;
+}
+
+// summary.json's keys of a merge: each journal's pair count, and the pairs' own time summed.
+json merged_from(const std::vector<JournalContents>& journals) {
   json shards = json::array();
   double t_sum = 0;
   for (const JournalContents& j : journals) {
     shards.push_back({{"journal", fs::path(j.path).filename().string()}, {"pairs", j.records.size()}});
     for (const PairRecord& r : j.records) t_sum += r.t_sum;
   }
+  return {{"merged_from", shards}, {"pair_time_s", t_sum / 1000.0}};
+}
+
+}  // namespace
+
+MergeSummary merge_shards(const std::vector<std::string>& inputs, const MergeOptions& o) {
+  if (inputs.empty()) throw InputError("merge", "no shard directories given");
+  MergeSummary sum;
+  sum.journals = find_shard_journals(inputs);
+  std::vector<JournalContents> journals;
+  for (const std::string& p : sum.journals) journals.push_back(read_journal(p));
+  check_one_header(journals);
+  const json& header = journals.front().header;
+  Holders holders;
+  const std::vector<PairRecord> records = distinct_records(journals, holders);
+  const std::vector<PairTask> plan = planned_pairs(header);
+  check_every_pair_once(journals, holders, plan, inputs.front(), o.max_listed);
+
+  sum.output = merge_output(inputs, o);
+  const OutputLock lock(sum.output, "matrices");  // one writer of the matrices per directory
   sum.planned = plan.size();
   sum.merged = records.size();
   for (const PairRecord& r : records) sum.failed += !r.ok;
-  write_ensemble_outputs(sum.output, header, records, {{"merged_from", shards}, {"pair_time_s", t_sum / 1000.0}});
+  write_ensemble_outputs(sum.output, header, records, merged_from(journals));
   return sum;
 }
 
