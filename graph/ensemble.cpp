@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -15,10 +14,10 @@
 #include <tbb/global_control.h>
 
 #include "graph/matrix_output.hpp"
-#include "graph/output_lock.hpp"
 #include "graph/pair_output.hpp"
 #include "graph/progress.hpp"
 #include "graph/residue_output.hpp"
+#include "graph/summary_file.hpp"
 #include "nodes/atomic_file.hpp"
 #include "nodes/error.hpp"
 #include "nodes/mesh.hpp"
@@ -163,35 +162,11 @@ EnsembleGraph::EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, 
       dir_(std::move(out_dir)),
       pools_(device_pools(std::move(devices))),
       pool_(*pools_.front()),
-      cache_(members_.size(),
-             [this](std::size_t i, const ocl::Context* c) {
-               MemberProducts m = prepare_member(members_[i], options_.pair, "", c);
-               if (m.from_pdb2pqr) report_pdb2pqr(i, m);
-               if (options_.attribute) m.potential = options_.attribute(members_[i]);
-               return m;
-             },
+      cache_(members_.size(), [this](std::size_t i, const ocl::Context* c) { return make_member(i, c); },
              budget(members_, options_, thread_count(options_.threads)).cache),
       max_in_flight_(budget(members_, options_, thread_count(options_.threads)).in_flight),
       threads_(thread_count(options_.threads)),
-      pairs_(graph_,
-             [this](tbb::flow_control& fc) -> PairTask {
-               if (interrupter_ && interrupter_->interrupted()) {
-                 fc.stop();
-                 return {};
-               }
-               if (options_.task_source) {
-                 PairTask t;
-                 while (options_.task_source(t))
-                   if (!done_.count({t.source, t.target})) return t;
-                 fc.stop();
-                 return {};
-               }
-               if (next_ >= pending_.size()) {
-                 fc.stop();
-                 return {};
-               }
-               return pending_[next_++];
-             }),
+      pairs_(graph_, [this](tbb::flow_control& fc) { return next_pair(fc); }),
       limiter_(graph_, max_in_flight_),
       admit_(graph_, tbb::flow::unlimited, [this](const PairTask& t) { return admit(t); }),
       member_stages_(graph_, cache_, pool_),
@@ -202,19 +177,17 @@ EnsembleGraph::EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, 
                   }),
       pair_stages_(graph_, options_.pair, pointers(pools_)),
       record_(graph_, tbb::flow::unlimited, [this](const PairFlow& p) { return record(p); }),
-      journal_node_(graph_, tbb::flow::serial,
-                    [this](const PairRecord& r) {
-                      if (journal_) journal_->append(r);
-                      records_.push_back(r);
-                      if (on_progress_) on_progress_(records_.size(), 0);
-                      return r;
-                    }),
+      journal_node_(graph_, tbb::flow::serial, [this](const PairRecord& r) { return to_journal(r); }),
       finished_(graph_),
       release_(graph_, tbb::flow::unlimited, [](const PairRecord&) { return tbb::flow::continue_msg(); }) {
   if (members_.empty()) throw InputError("ensemble", "no members");
   std::set<std::string> seen;
   for (const Structure& s : members_)
     if (!seen.insert(s.label).second) throw InputError(s.path, "member label '" + s.label + "' is not unique");
+  connect();
+}
+
+void EnsembleGraph::connect() {
   tbb::flow::make_edge(pairs_, limiter_);
   tbb::flow::make_edge(limiter_, admit_);
   tbb::flow::make_edge(admit_, member_stages_.input());
@@ -226,6 +199,42 @@ EnsembleGraph::EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, 
   tbb::flow::make_edge(journal_node_, finished_);
   tbb::flow::make_edge(finished_, release_);
   tbb::flow::make_edge(release_, limiter_.decrementer());
+}
+
+MemberProducts EnsembleGraph::make_member(std::size_t i, const ocl::Context* c) {
+  MemberProducts m = prepare_member(members_[i], options_.pair, "", c);
+  if (m.from_pdb2pqr) report_pdb2pqr(i, m);
+  if (options_.attribute) m.potential = options_.attribute(members_[i]);
+  return m;
+}
+
+// The input node's body: the next pending pair of the plan, or of task_source when set (skipping
+// pairs the journal has); stops at the end or once interrupted.
+PairTask EnsembleGraph::next_pair(tbb::flow_control& fc) {
+  if (interrupter_ && interrupter_->interrupted()) {
+    fc.stop();
+    return {};
+  }
+  if (options_.task_source) {
+    PairTask t;
+    while (options_.task_source(t))
+      if (!plan_.is_done(t)) return t;
+    fc.stop();
+    return {};
+  }
+  if (next_ >= plan_.pending().size()) {
+    fc.stop();
+    return {};
+  }
+  return plan_.pending()[next_++];
+}
+
+// The journal node's body (serial): the record appended to the journal and to this run's.
+PairRecord EnsembleGraph::to_journal(const PairRecord& r) {
+  if (journal_) journal_->append(r);
+  records_.push_back(r);
+  if (on_progress_) on_progress_(records_.size(), 0);
+  return r;
 }
 
 EnsembleGraph::~EnsembleGraph() = default;
@@ -318,38 +327,31 @@ PairRecord EnsembleGraph::record(const PairFlow& p) {
 
 EnsembleSummary EnsembleGraph::run(Interrupter* interrupter) {
   const auto t0 = std::chrono::steady_clock::now();
-  std::error_code ec;
-  std::filesystem::create_directories(dir_, ec);
-  if (ec) throw InputError(dir_, "cannot create output directory (" + ec.message() + ")");
-  const auto locks = lock_outputs(dir_, options_.journal_file, options_.write_outputs);  // one writer
+  RunOutputs outputs = open_run_outputs(dir_, options_.journal_file, options_.write_outputs, journal_header(),
+                                        options_.resume);
+  journal_ = std::move(outputs.journal);
   interrupter_ = interrupter;
-  if (!options_.journal_file.empty())
-    journal_ = std::make_unique<Journal>(dir_ + "/" + options_.journal_file, make_journal_header(members_, options_),
-                                         options_.resume);
-
-  std::vector<PairTask> planned = plan_pairs(members_.size(), options_);
-  if (options_.owns) planned.erase(std::remove_if(planned.begin(), planned.end(),
-                                                  [&](const PairTask& t) { return !options_.owns(t); }),
-                                   planned.end());
-  done_.clear();
-  std::vector<PairRecord> resumed;
-  if (journal_)
-    for (const PairRecord& r : journal_->recorded())
-      if (done_.insert({r.source, r.target}).second) resumed.push_back(r);
-  pending_.clear();
-  for (const PairTask& t : planned)
-    if (!done_.count({t.source, t.target})) pending_.push_back(t);
+  plan_ = PairPlan(plan_pairs(members_.size(), options_), options_.owns, journal_.get());
   next_ = 0;
   records_.clear();
 
   EnsembleSummary sum;
-  sum.planned = planned.size();
-  sum.resumed = resumed.size();
+  sum.planned = plan_.owned().size();
+  sum.resumed = plan_.resumed();
   sum.threads = int(threads_);
   sum.max_in_flight = max_in_flight_;
+  run_graph(sum);
+  all_records_ = plan_.done();
+  all_records_.insert(all_records_.end(), records_.begin(), records_.end());
+  count_run(sum, t0);
+  if (options_.write_outputs) write_outputs(sum);
+  return sum;
+}
 
+// Runs the graph over the pending pairs (progress on stderr, a trace when asked for).
+void EnsembleGraph::run_graph(EnsembleSummary& sum) {
   std::unique_ptr<Progress> progress;
-  if (options_.progress) progress = std::make_unique<Progress>(planned.size(), resumed.size());
+  if (options_.progress) progress = std::make_unique<Progress>(sum.planned, sum.resumed);
   std::size_t failed = 0;
   on_progress_ = [&](std::size_t n, std::size_t) {
     if (!records_.back().ok) ++failed;
@@ -360,6 +362,7 @@ EnsembleSummary EnsembleGraph::run(Interrupter* interrupter) {
   member_stages_.set_trace(trace.get());
   pair_stages_.set_trace(trace.get());
   {
+    // Process-wide: threads_ TBB workers and the thread that waits here run the node bodies.
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads_ + 1);
     pairs_.activate();
     graph_.wait_for_all();
@@ -373,12 +376,13 @@ EnsembleSummary EnsembleGraph::run(Interrupter* interrupter) {
   }
   if (progress) progress->finish();
   on_progress_ = nullptr;
+}
 
+// The counts and measures of the run that just ended (all_records_ set).
+void EnsembleGraph::count_run(EnsembleSummary& sum, std::chrono::steady_clock::time_point t0) {
   sum.computed = records_.size();
-  std::vector<PairRecord> all = resumed;
-  all.insert(all.end(), records_.begin(), records_.end());
-  for (const PairRecord& r : all) sum.failed += !r.ok;
-  sum.interrupted = interrupter && interrupter->interrupted();
+  for (const PairRecord& r : all_records_) sum.failed += !r.ok;
+  sum.interrupted = interrupter_ && interrupter_->interrupted();
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   sum.pairs_per_s = sum.wall_s > 0 ? double(sum.computed) / sum.wall_s : 0;
   sum.peak_rss_mb = peak_rss_mb();
@@ -387,22 +391,18 @@ EnsembleSummary EnsembleGraph::run(Interrupter* interrupter) {
   sum.device_pairs.assign(pools_.size(), 0);
   for (const PairRecord& r : records_)
     if (r.ok && r.device >= 0 && std::size_t(r.device) < pools_.size()) ++sum.device_pairs[std::size_t(r.device)];
+}
 
-  std::vector<std::string> labels;
-  for (const Structure& s : members_) labels.push_back(s.label);
-  all_records_ = all;
-  if (!options_.write_outputs) return sum;
-  write_matrices(dir_, labels, all);
-  if (options_.pairs == PairSelection::Against) write_residue_tables(dir_, labels);
-
-  json failures = json::array();
-  for (const PairRecord& r : all)
-    if (!r.ok) failures.push_back({{"source", labels[r.source]}, {"target", labels[r.target]}, {"error", r.error}});
-  json summary = {
-      {"members", labels},
-      {"paths", json::array()},
-      {"pairs", {{"planned", sum.planned}, {"resumed", sum.resumed}, {"computed", sum.computed},
-                 {"failed", sum.failed}, {"complete", !sum.interrupted && all.size() >= sum.planned}}},
+// The matrices, the residue tables (against=M) and summary.json of all_records_.
+void EnsembleGraph::write_outputs(const EnsembleSummary& sum) const {
+  SummaryContent c;
+  for (const Structure& s : members_) c.members.push_back(s.label), c.paths.push_back(s.path);
+  write_matrices(dir_, c.members, all_records_);
+  if (options_.pairs == PairSelection::Against) write_residue_tables(dir_, c.members);
+  c.pairs = {{"planned", sum.planned}, {"resumed", sum.resumed}, {"computed", sum.computed},
+             {"complete", !sum.interrupted && all_records_.size() >= sum.planned}};
+  c.parameters = journal_header()["parameters"];
+  c.extra = {
       {"interrupted", sum.interrupted},
       {"wall_s", sum.wall_s},
       {"pairs_per_s", sum.pairs_per_s},
@@ -413,20 +413,15 @@ EnsembleSummary EnsembleGraph::run(Interrupter* interrupter) {
       {"peak_in_flight", sum.peak_in_flight},
       {"member_cache", cache_.resident()},
       {"member_computations", sum.member_computations},
-      {"failures", failures},
-      {"parameters", make_journal_header(members_, options_)["parameters"]},
       {"device", pool_.base().device().name},
-      {"descriptors", PairRecord::descriptor_names()},
+      {"devices", json::array()},
   };
-  for (const Structure& s : members_) summary["paths"].push_back(s.path);
-  summary["devices"] = json::array();
   for (std::size_t d = 0; d < pools_.size(); ++d) {
     const ocl::DeviceInfo& info = pools_[d]->base().device();
-    summary["devices"].push_back({{"index", info.index}, {"name", info.name}, {"pairs", sum.device_pairs[d]}});
-    if (d < sum.device_busy.size()) summary["devices"].back()["busy_fraction"] = sum.device_busy[d];
+    c.extra["devices"].push_back({{"index", info.index}, {"name", info.name}, {"pairs", sum.device_pairs[d]}});
+    if (d < sum.device_busy.size()) c.extra["devices"].back()["busy_fraction"] = sum.device_busy[d];
   }
-  write_file_atomically(dir_ + "/summary.json", summary.dump(2) + "\n");
-  return sum;
+  write_summary(dir_, c, all_records_);
 }
 
 }  // namespace surfdiff

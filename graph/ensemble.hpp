@@ -2,9 +2,9 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <functional>
 #include <memory>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -16,6 +16,7 @@
 #include "graph/journal.hpp"
 #include "graph/member_cache.hpp"
 #include "graph/pair_chain.hpp"
+#include "graph/pair_plan.hpp"
 #include "graph/stage_nodes.hpp"
 
 namespace surfdiff {
@@ -94,8 +95,15 @@ public:
   nlohmann::json journal_header() const;
 
 private:
+  void connect();                                                     // the edges
+  MemberProducts make_member(std::size_t i, const ocl::Context* c);  // the member cache's compute
+  PairTask next_pair(tbb::flow_control& fc);                          // pairs (input node)
   PairFlow admit(const PairTask& t);
   PairRecord record(const PairFlow& p);
+  PairRecord to_journal(const PairRecord& r);                         // journal (serial)
+  void run_graph(EnsembleSummary& sum);
+  void count_run(EnsembleSummary& sum, std::chrono::steady_clock::time_point t0);
+  void write_outputs(const EnsembleSummary& sum) const;
   void report_pdb2pqr(std::size_t member, const MemberProducts& m);  // stderr line, journal member line
 
   std::vector<Structure> members_;
@@ -105,12 +113,11 @@ private:
   ContextPool& pool_;                                // the first: member stage, pair outputs
   MemberCache cache_;
   std::unique_ptr<Journal> journal_;
-  std::vector<PairTask> pending_;
-  std::size_t next_ = 0;
+  PairPlan plan_;         // planned → owned → done → pending, made by run()
+  std::size_t next_ = 0;  // the next of plan_.pending() for the input node
   Interrupter* interrupter_ = nullptr;
   std::atomic<std::size_t> in_flight_{0}, peak_in_flight_{0};
   std::vector<PairRecord> records_, all_records_;
-  std::set<std::pair<std::size_t, std::size_t>> done_;
   std::size_t max_in_flight_ = 0, threads_ = 0;
 
   tbb::flow::graph graph_;

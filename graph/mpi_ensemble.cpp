@@ -9,10 +9,8 @@
 #include <cstdlib>
 #include <condition_variable>
 #include <deque>
-#include <filesystem>
 #include <list>
 #include <mutex>
-#include <set>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -20,7 +18,7 @@
 
 #include "graph/journal.hpp"
 #include "graph/merge.hpp"
-#include "graph/output_lock.hpp"
+#include "graph/pair_plan.hpp"
 #include "graph/progress.hpp"
 #include "graph/shard.hpp"
 #include "nodes/error.hpp"
@@ -236,6 +234,160 @@ void run_worker(LocalRank& me, std::size_t low_water, const MpiEnsembleOptions& 
   send_text(json{{"computed", s.computed}, {"member_computations", s.member_computations}}.dump(), 0, kDone);
 }
 
+// Rank 0: keeps the journal, deals the tiles of the pairs not yet journaled on request, and
+// collects every rank's records (its own flow graph's too, when it computes).
+class Root {
+public:
+  Root(LocalRank& me, const json& header, const EnsembleOptions& o, const std::string& dir,
+       const MpiEnsembleOptions& m, std::size_t low_water, Interrupter* interrupter, MpiEnsembleSummary& sum)
+      : me_(me),
+        m_(m),
+        low_water_(low_water),
+        interrupter_(interrupter),
+        sum_(sum),
+        outputs_(open_run_outputs(dir, o.journal_file, o.write_outputs, header, o.resume)),
+        plan_(plan_pairs(me.graph().members().size(), o), o.owns, outputs_.journal.get()),
+        dealer_(start_tiles(), std::size_t(sum.ranks)) {
+    if (o.progress) progress_ = std::make_unique<Progress>(sum_.planned, sum_.resumed);
+    computes_ = m.rank0_computes || sum_.ranks == 1;
+    if (!computes_) me_.close(), local_closed_ = true;
+  }
+
+  // The communication loop, until rank 0's graph and every worker are done; then the counts.
+  void run() {
+    const pid_t launcher = ::getppid();
+    me_.start();
+    while (true) {
+      stop_if_orphaned(launcher);
+      const bool local_finished = me_.done();  // read before draining: no record can follow it
+      const bool idle = !step();
+      if (local_finished && workers_done_ == sum_.ranks - 1) break;
+      if (idle) sleep_ms(m_.poll_ms);
+    }
+    for (Outgoing& out : sending_) MPI_Wait(&out.request, MPI_STATUS_IGNORE);
+    if (progress_) progress_->finish();
+    sum_.local = me_.join();
+    sum_.members_prepared_per_rank[0] = members_prepared(sum_.local);
+    const std::vector<PairRecord>& all = plan_.done();
+    sum_.computed = all.size() - sum_.resumed;
+    sum_.failed = std::size_t(std::count_if(all.begin(), all.end(), [](const PairRecord& r) { return !r.ok; }));
+    sum_.interrupted = interrupted_ || (interrupter_ && interrupter_->interrupted());
+  }
+
+  // The matrices and summary.json of every record (the journal's and this run's).
+  void write(const json& header, const std::string& dir, const std::string& device) const {
+    json extra = {
+        {"pairs", {{"resumed", sum_.resumed}, {"computed", sum_.computed}}},
+        {"interrupted", sum_.interrupted},
+        {"wall_s", sum_.wall_s},
+        {"pairs_per_s", sum_.wall_s > 0 ? double(sum_.computed) / sum_.wall_s : 0.0},
+        {"device", device},
+        {"mpi", {{"ranks", sum_.ranks}, {"tile", m_.tile}, {"tiles", sum_.tiles}, {"rank0_computes", computes_},
+                 {"pairs_per_rank", sum_.pairs_per_rank}, {"tiles_per_rank", sum_.tiles_per_rank},
+                 {"members_prepared_per_rank", sum_.members_prepared_per_rank}}},
+    };
+    write_ensemble_outputs(dir, header, plan_.done(), extra);
+  }
+
+private:
+  struct Outgoing {
+    std::vector<unsigned long long> pairs;
+    MPI_Request request;
+  };
+
+  // The tiles of the pending pairs; the plan's counts into the summary.
+  std::vector<Tile> start_tiles() {
+    std::vector<Tile> tiles = make_tiles(plan_.pending(), me_.graph().members().size(), m_.tile);
+    sum_.planned = plan_.owned().size();
+    sum_.resumed = plan_.resumed();
+    sum_.tiles = tiles.size();
+    sum_.pairs_per_rank.assign(std::size_t(sum_.ranks), 0);
+    sum_.tiles_per_rank.assign(std::size_t(sum_.ranks), 0);
+    sum_.members_prepared_per_rank.assign(std::size_t(sum_.ranks), 0);
+    return tiles;
+  }
+
+  // One pass of the loop: rank 0's own queue topped up, its records and every message taken,
+  // finished sends let go. False when nothing happened.
+  bool step() {
+    bool busy = false;
+    if (!interrupted_ && interrupter_ && interrupter_->interrupted()) {
+      interrupted_ = true;
+      if (!local_closed_) me_.close(), local_closed_ = true;
+    }
+    if (!local_closed_ && me_.waiting() < low_water_) {
+      Tile t;
+      if (dealer_.next(0, t)) me_.push(t.pairs), ++sum_.tiles_per_rank[0];
+      else me_.close(), local_closed_ = true;
+      busy = true;
+    }
+    for (const PairRecord& r : me_.take_finished()) accept(r, 0), busy = true;
+    int flag = 0;
+    MPI_Status st;
+    while (MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st), flag) receive(st), busy = true;
+    for (auto it = sending_.begin(); it != sending_.end();) {
+      int complete = 0;
+      MPI_Test(&it->request, &complete, MPI_STATUS_IGNORE);
+      it = complete ? sending_.erase(it) : std::next(it);
+    }
+    return busy;
+  }
+
+  // One message from a worker: a request for a tile, records, or its end.
+  void receive(const MPI_Status& st) {
+    const int from = st.MPI_SOURCE;
+    if (st.MPI_TAG == kRequest) {
+      MPI_Recv(nullptr, 0, MPI_UNSIGNED_LONG_LONG, from, kRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      send_tile(from);
+    } else if (st.MPI_TAG == kResult) {
+      for (const json& j : json::parse(receive_text(from, kResult))) accept(pair_record_from_json(j), from);
+    } else if (st.MPI_TAG == kDone) {
+      const json s = json::parse(receive_text(from, kDone));
+      std::size_t prepared = 0;
+      for (const json& c : s.at("member_computations")) prepared += c.get<std::size_t>() > 0;
+      sum_.members_prepared_per_rank[std::size_t(from)] = prepared;
+      ++workers_done_;
+    } else {
+      throw std::logic_error("mpi: unexpected message tag " + std::to_string(st.MPI_TAG) + " from rank " +
+                             std::to_string(from));
+    }
+  }
+
+  // The next tile for worker `to`, or an empty one (no tile left, or interrupted), sent without
+  // waiting: rank 0 never blocks in a send.
+  void send_tile(int to) {
+    Tile t;
+    Outgoing& out = sending_.emplace_back();
+    if (!interrupted_ && dealer_.next(std::size_t(to), t)) {
+      for (const PairTask& p : t.pairs) out.pairs.push_back(p.source), out.pairs.push_back(p.target);
+      ++sum_.tiles_per_rank[std::size_t(to)];
+    }
+    MPI_Isend(out.pairs.data(), int(out.pairs.size()), MPI_UNSIGNED_LONG_LONG, to, kTile, MPI_COMM_WORLD,
+              &out.request);
+  }
+
+  void accept(const PairRecord& r, int from) {
+    if (!plan_.add(r)) return;  // cannot happen: a tile goes to one rank
+    if (outputs_.journal) outputs_.journal->append(r);
+    ++sum_.pairs_per_rank[std::size_t(from)];
+    sum_.failed += !r.ok;
+    if (progress_) progress_->update(plan_.done().size() - sum_.resumed, sum_.failed);
+  }
+
+  LocalRank& me_;
+  const MpiEnsembleOptions& m_;
+  std::size_t low_water_;
+  Interrupter* interrupter_;
+  MpiEnsembleSummary& sum_;
+  RunOutputs outputs_;  // the journal and the locks (one writer per directory)
+  PairPlan plan_;
+  TileDealer dealer_;
+  std::unique_ptr<Progress> progress_;
+  std::list<Outgoing> sending_;  // tiles on their way
+  bool computes_ = true, local_closed_ = false, interrupted_ = false;
+  int workers_done_ = 0;
+};
+
 }  // namespace
 
 MpiEnsembleSummary run_mpi_ensemble(std::vector<Structure> members, EnsembleOptions o, const std::string& dir,
@@ -246,7 +398,6 @@ MpiEnsembleSummary run_mpi_ensemble(std::vector<Structure> members, EnsembleOpti
   MPI_Comm_rank(MPI_COMM_WORLD, &sum.rank);
   MPI_Comm_size(MPI_COMM_WORLD, &sum.ranks);
   if (m.tile < 1) throw InputError("--tile", "the tile size must be at least 1 member");
-  const std::size_t n = members.size();
   const std::size_t threads = o.threads > 0 ? std::size_t(o.threads) : std::max(1u, std::thread::hardware_concurrency());
   const std::size_t low_water = m.low_water ? m.low_water : 2 * threads + 2;
 
@@ -258,126 +409,10 @@ MpiEnsembleSummary run_mpi_ensemble(std::vector<Structure> members, EnsembleOpti
     sum.local = me.join();
     return sum;
   }
-
-  // Rank 0: the journal, the tiles, the dealer.
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw InputError(dir, "cannot create output directory (" + ec.message() + ")");
-  const auto locks = lock_outputs(dir, o.journal_file, o.write_outputs);  // one writer per directory
-  std::unique_ptr<Journal> journal;
-  if (!o.journal_file.empty()) journal = std::make_unique<Journal>(dir + "/" + o.journal_file, header, o.resume);
-  std::set<std::pair<std::size_t, std::size_t>> done;
-  std::vector<PairRecord> all;
-  if (journal)
-    for (const PairRecord& r : journal->recorded())
-      if (done.insert({r.source, r.target}).second) all.push_back(r);
-  std::vector<PairTask> plan = plan_pairs(n, o), pending;
-  if (o.owns) plan.erase(std::remove_if(plan.begin(), plan.end(), [&](const PairTask& t) { return !o.owns(t); }), plan.end());
-  for (const PairTask& t : plan)
-    if (!done.count({t.source, t.target})) pending.push_back(t);
-  std::vector<Tile> tiles = make_tiles(pending, n, m.tile);
-  sum.planned = plan.size();
-  sum.resumed = all.size();
-  sum.tiles = tiles.size();
-  sum.pairs_per_rank.assign(std::size_t(sum.ranks), 0);
-  sum.tiles_per_rank.assign(std::size_t(sum.ranks), 0);
-  sum.members_prepared_per_rank.assign(std::size_t(sum.ranks), 0);
-  TileDealer dealer(std::move(tiles), std::size_t(sum.ranks));
-
-  std::unique_ptr<Progress> progress;
-  if (o.progress) progress = std::make_unique<Progress>(sum.planned, sum.resumed);
-  auto accept = [&](const PairRecord& r, int from) {
-    if (!done.insert({r.source, r.target}).second) return;  // cannot happen: a tile goes to one rank
-    if (journal) journal->append(r);
-    all.push_back(r);
-    ++sum.pairs_per_rank[std::size_t(from)];
-    sum.failed += !r.ok;
-    if (progress) progress->update(all.size() - sum.resumed, sum.failed);
-  };
-  struct Outgoing {
-    std::vector<unsigned long long> pairs;
-    MPI_Request request;
-  };
-  std::list<Outgoing> sending;  // tiles on their way (non-blocking: rank 0 never waits in a send)
-
-  const bool computes = m.rank0_computes || sum.ranks == 1;
-  bool local_closed = false, interrupted = false;
-  if (!computes) me.close(), local_closed = true;
-  int workers_done = 0;
-  const pid_t launcher = ::getppid();
-  me.start();
-  while (true) {
-    bool idle = true;
-    stop_if_orphaned(launcher);
-    if (!interrupted && interrupter && interrupter->interrupted()) {
-      interrupted = true;
-      if (!local_closed) me.close(), local_closed = true;
-    }
-    if (!local_closed && me.waiting() < low_water) {
-      Tile t;
-      if (dealer.next(0, t)) me.push(t.pairs), ++sum.tiles_per_rank[0];
-      else me.close(), local_closed = true;
-      idle = false;
-    }
-    const bool local_finished = me.done();
-    for (const PairRecord& r : me.take_finished()) accept(r, 0), idle = false;
-    int flag = 0;
-    MPI_Status st;
-    while (MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st), flag) {
-      idle = false;
-      const int from = st.MPI_SOURCE;
-      if (st.MPI_TAG == kRequest) {
-        MPI_Recv(nullptr, 0, MPI_UNSIGNED_LONG_LONG, from, kRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        Tile t;
-        Outgoing& out = sending.emplace_back();
-        if (!interrupted && dealer.next(std::size_t(from), t)) {
-          for (const PairTask& p : t.pairs) out.pairs.push_back(p.source), out.pairs.push_back(p.target);
-          ++sum.tiles_per_rank[std::size_t(from)];
-        }
-        MPI_Isend(out.pairs.data(), int(out.pairs.size()), MPI_UNSIGNED_LONG_LONG, from, kTile, MPI_COMM_WORLD,
-                  &out.request);
-      } else if (st.MPI_TAG == kResult) {
-        for (const json& j : json::parse(receive_text(from, kResult))) accept(pair_record_from_json(j), from);
-      } else if (st.MPI_TAG == kDone) {
-        const json s = json::parse(receive_text(from, kDone));
-        std::size_t prepared = 0;
-        for (const json& c : s.at("member_computations")) prepared += c.get<std::size_t>() > 0;
-        sum.members_prepared_per_rank[std::size_t(from)] = prepared;
-        ++workers_done;
-      } else {
-        throw std::logic_error("mpi: unexpected message tag " + std::to_string(st.MPI_TAG) + " from rank " +
-                               std::to_string(from));
-      }
-    }
-    for (auto it = sending.begin(); it != sending.end();) {
-      int complete = 0;
-      MPI_Test(&it->request, &complete, MPI_STATUS_IGNORE);
-      it = complete ? sending.erase(it) : std::next(it);
-    }
-    if (local_finished && workers_done == sum.ranks - 1) break;
-    if (idle) sleep_ms(m.poll_ms);
-  }
-  for (Outgoing& out : sending) MPI_Wait(&out.request, MPI_STATUS_IGNORE);
-  if (progress) progress->finish();
-  sum.local = me.join();
-  sum.members_prepared_per_rank[0] = members_prepared(sum.local);
-  sum.computed = all.size() - sum.resumed;
-  sum.failed = std::size_t(std::count_if(all.begin(), all.end(), [](const PairRecord& r) { return !r.ok; }));
-  sum.interrupted = interrupted || (interrupter && interrupter->interrupted());
+  Root root(me, header, o, dir, m, low_water, interrupter, sum);
+  root.run();
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (o.write_outputs) {
-    json extra = {
-        {"pairs", {{"resumed", sum.resumed}, {"computed", sum.computed}}},
-        {"interrupted", sum.interrupted},
-        {"wall_s", sum.wall_s},
-        {"pairs_per_s", sum.wall_s > 0 ? double(sum.computed) / sum.wall_s : 0.0},
-        {"device", ctx ? ctx->device().name : std::string("serial")},
-        {"mpi", {{"ranks", sum.ranks}, {"tile", m.tile}, {"tiles", sum.tiles}, {"rank0_computes", computes},
-                 {"pairs_per_rank", sum.pairs_per_rank}, {"tiles_per_rank", sum.tiles_per_rank},
-                 {"members_prepared_per_rank", sum.members_prepared_per_rank}}},
-    };
-    write_ensemble_outputs(dir, header, all, extra);
-  }
+  if (o.write_outputs) root.write(header, dir, ctx ? ctx->device().name : std::string("serial"));
   return sum;
 }
 
