@@ -27,8 +27,9 @@ struct EnsembleOptions {
   PairOptions pair;
   PairSelection pairs = PairSelection::All;
   std::size_t against = 0;         // PairSelection::Against: every member onto this one
-  int threads = 0;                 // pair chains at once; 0 = all cores
-  std::size_t max_in_flight = 0;   // pairs between the limiter and the journal; 0 = from the budget
+  int threads = 0;                 // TBB worker threads for the stages (see EnsembleGraph); 0 = all cores
+  std::size_t max_in_flight = 0;   // pairs between the limiter and release at most; 0 = from the
+                                   // budget, and then no more than threads + 1
   std::size_t member_cache = 0;    // members kept resident; 0 = from the budget
   double memory_budget_mb = 2048;  // bound for the products and pairs in flight
   bool resume = false;
@@ -65,10 +66,16 @@ struct EnsembleSummary {
 
 // Nodes: pairs (input) → limiter (max_in_flight pairs) → admit → the member stages
 // (member_cache ⇄ member_products) → self_pairs (a member against itself goes straight to
-// record) → the pair stages (align → lattice → gvf → map → refine →
-// measure) → record → journal (serial) → finished (broadcast) → release → limiter.decrement.
-// Every stage but member_cache and journal is an unlimited function_node: what runs at once is
-// bounded by the limiter and by the TBB arena of `threads` workers that run() sets up.
+// record) → the pair stages (align → lattice → [a free device slot] gvf → map → refine [the
+// slot back] → measure) → record → journal (serial) → finished (broadcast) → release →
+// limiter.decrement.
+// member_cache and journal are serial; every other node takes any number of messages at once
+// (unlimited function, multifunction and async nodes). What runs at once is bounded by three
+// things: the limiter (at most max_in_flight pairs between it and release); the device slots
+// (2 per device: a pair holds one from gvf to the end of refine); and the threads that run the
+// node bodies, which run() caps with a process-wide tbb::global_control at threads + 1 (the
+// `threads` TBB workers and the thread waiting in run()). The GVF's completions are handed on by
+// the pair stages' own completion thread, outside that cap.
 // Attach your own nodes to finished(); dot() draws the graph with each stage's place.
 class EnsembleGraph {
 public:
@@ -87,7 +94,8 @@ public:
   // The graph as Graphviz DOT.
   std::string dot() const;
 
-  // Runs every planned pair not already in the journal; writes the matrices and summary.json.
+  // Runs every planned pair this process owns (EnsembleOptions::owns) that is not already in the
+  // journal, or the pairs of task_source; writes the matrices and summary.json when write_outputs.
   EnsembleSummary run(Interrupter* interrupter = nullptr);
   // The records of the last run: the journal's earlier ones, then this run's.
   const std::vector<PairRecord>& records() const { return all_records_; }
