@@ -93,3 +93,13 @@ if(SURFDIFF_BUILD_BENCH AND NOT SURFDIFF_SANITIZE)
            COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/gpu_check.sh" "${CMAKE_BINARY_DIR}" "${CMAKE_SOURCE_DIR}")
   set_tests_properties(gpu_check_pack PROPERTIES TIMEOUT 300)
 endif()
+
+# No function in graph/ or opencl/ longer than 60 lines (issue 19: OpenVDB's short public
+# functions, the work in named helpers); and the check itself finds a long one.
+add_test(NAME function_lengths
+         COMMAND "${SURFDIFF_PYTHON3}" "${CMAKE_SOURCE_DIR}/scripts/function-lengths" "${CMAKE_SOURCE_DIR}")
+add_test(NAME function_lengths_rejects_long
+         COMMAND "${SURFDIFF_PYTHON3}" "${CMAKE_SOURCE_DIR}/scripts/function-lengths"
+                 "${CMAKE_CURRENT_SOURCE_DIR}/function_lengths_bad")
+set_tests_properties(function_lengths_rejects_long PROPERTIES PASS_REGULAR_EXPRESSION
+  "graph/long.cpp:6: too_long is 61 lines \\(limit 60\\)\nfunction-lengths: 4 functions in graph, opencl; 1 over 60 lines")
