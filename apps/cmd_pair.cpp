@@ -1,4 +1,5 @@
 // surfdiff pair SOURCE TARGET -o DIR: map S onto T and compare (SPEC.md §2, §6–§10).
+#include <chrono>
 #include <cstdio>
 #include <memory>
 
@@ -32,12 +33,16 @@ int run_pair(Args& a) {
 
   const Structure s = pick_model(a.source, a.source_model, o.structure, "--source-model");
   const Structure t = pick_model(a.target, a.target_model, o.structure, "--target-model");
+  const auto t_setup0 = std::chrono::steady_clock::now();
   auto ctx = opencl_context(a.options.surface.device);
+  ctx->warm_programs();
+  const double t_setup = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_setup0).count();
   const MemberProducts ms = prepare_member(s, o, o.potential.dx_source, ctx.get());
   const MemberProducts mt = prepare_member(t, o, o.potential.dx_target, ctx.get());
   for (const MemberProducts* m : {&ms, &mt})
     if (m->from_pdb2pqr) std::printf("%s: %s\n", m->structure.label.c_str(), summary(m->pdb2pqr).c_str());
-  const PairResult r = compare_pair(ms, mt, o, ctx.get());
+  PairResult r = compare_pair(ms, mt, o, ctx.get());
+  r.times.t_setup = t_setup;
   write_pair_outputs(a.output, r, o, ctx->device().name);
   if (const std::string w = potential_warning(r); !w.empty()) std::fprintf(stderr, "%s\n", w.c_str());
 
@@ -59,8 +64,9 @@ int run_pair(Args& a) {
               r.lattice.voxels(), r.source_vertices, r.mapped.positions.size(), r.refinement_levels,
               r.gvf_iterations, r.map_iterations, r.map_unconverged);
   const PairTimes& tm = r.times;
-  std::printf("t_vol %.1f  t_mesh %.1f  t_gvf %.1f  t_map %.1f  t_sub %.1f  t_back %.1f  t_meas %.1f  t_sum %.1f ms\n",
-              tm.t_vol, tm.t_mesh, tm.t_gvf, tm.t_map, tm.t_sub, tm.t_back, tm.t_meas, tm.sum());
+  std::printf("t_vol %.1f  t_mesh %.1f  t_gvf %.1f  t_map %.1f  t_sub %.1f  t_back %.1f  t_meas %.1f  t_sum %.1f ms"
+              "  (t_setup %.1f ms: device and programs, once per process)\n",
+              tm.t_vol, tm.t_mesh, tm.t_gvf, tm.t_map, tm.t_sub, tm.t_back, tm.t_meas, tm.sum(), tm.t_setup);
   std::printf("wrote %s/result.json, mapped.ply, residues.csv, target_residues.pdb, target_*.defattr\n",
               a.output.c_str());
   return 0;

@@ -84,6 +84,9 @@ MemberProducts prepare_member(const Structure& s, const PairOptions& o, const st
 struct PairTimes {  // ms, as the paper's Table 1 (SPEC.md §12)
   double t_vol = 0, t_mesh = 0, t_gvf = 0, t_map = 0, t_sub = 0, t_back = 0, t_meas = 0;
   double sum() const { return t_vol + t_mesh + t_gvf + t_map + t_sub + t_back + t_meas; }
+  // One-time device set-up paid before the pair (OpenCL context, every program built or loaded
+  // from the program cache; ocl::Context::warm_programs): not in sum(), 0 when not measured.
+  double t_setup = 0;
 };
 
 struct PairResult {

@@ -182,7 +182,8 @@ json pair_result_json(const PairResult& r, const PairOptions& o, const std::stri
       {"refinement", {{"levels", r.refinement_levels}, {"new_vertices", r.refined_vertices},
                       {"backtrack_unconverged", r.backtrack_unconverged}}},
       {"times_ms", {{"t_vol", t.t_vol}, {"t_mesh", t.t_mesh}, {"t_gvf", t.t_gvf}, {"t_map", t.t_map},
-                    {"t_sub", t.t_sub}, {"t_back", t.t_back}, {"t_meas", t.t_meas}, {"t_sum", t.sum()}}},
+                    {"t_sub", t.t_sub}, {"t_back", t.t_back}, {"t_meas", t.t_meas}, {"t_sum", t.sum()},
+                    {"t_setup", t.t_setup}}},
       {"parameters", pair_options_json(o)},
       {"device", device},
   };

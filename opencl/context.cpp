@@ -1,11 +1,13 @@
 #include "opencl/context.hpp"
 
+#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 #include "opencl/blocking_waits.hpp"
 #include "opencl/embedded_kernels.hpp"
+#include "opencl/program_cache.hpp"
 
 namespace surfdiff::ocl {
 
@@ -227,12 +229,17 @@ public:
     const auto key = std::make_pair(label + "\n" + source, options);
     if (auto it = programs.find(key); it != programs.end()) return it->second;
 
+    const std::string opts = std::string(kBaseBuildOptions) + " " + options;
+    const std::string cached = program_cache_path(device.device_id, opts, source);
+    if (cl_program prog = load_cached_program(context, device.device_id, cached, opts)) {
+      programs.emplace(key, prog);
+      return prog;
+    }
     cl_int err = CL_SUCCESS;
     const char* text = source.c_str();
     const std::size_t len = source.size();
     cl_program prog = clCreateProgramWithSource(context, 1, &text, &len, &err);
     check(err, ("clCreateProgramWithSource(" + label + ")").c_str());
-    const std::string opts = std::string(kBaseBuildOptions) + " " + options;
     err = clBuildProgram(prog, 1, &device.device_id, opts.c_str(), nullptr, nullptr);
     if (err != CL_SUCCESS) {
       std::size_t n = 0;
@@ -244,6 +251,7 @@ public:
       throw Error("building OpenCL program " + label + " for " + device.name + " failed (" +
                   error_name(err) + "); build log:\n" + log);
     }
+    store_cached_program(prog, cached);
     programs.emplace(key, prog);
     return prog;
   }
@@ -367,6 +375,12 @@ void Context::launch3d(const Kernel& k, const std::size_t n[3], const std::size_
   fail_if_injected(rt_->device);
   check(clEnqueueNDRangeKernel(queue_, k.get(), 3, nullptr, global, local, 0, nullptr, nullptr),
         "clEnqueueNDRangeKernel(3d)");
+}
+
+double Context::warm_programs() const {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const EmbeddedKernel& k : embedded_kernels()) rt_->program(k.file, kernel_source(k.file), "");
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void Context::finish() const {

@@ -149,6 +149,9 @@ public:
   // 3D launch over (nx, ny, nz), rounded up per axis to the local size.
   void launch3d(const Kernel& k, const std::size_t n[3], const std::size_t local[3]) const;
   void finish() const;
+  // Builds (or loads from the program cache) every program surfdiff's kernels need, so that no
+  // phase pays for it later; returns the wall time it took, ms.
+  double warm_programs() const;
 
 private:
   Context(std::shared_ptr<Runtime> rt);

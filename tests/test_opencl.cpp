@@ -3,6 +3,9 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <map>
+
+#include <nlohmann/json.hpp>
 
 #include "graph/pair_chain.hpp"
 #include "opencl/context.hpp"
@@ -140,4 +143,46 @@ TEST(OpenCLCommandLine, ABrokenKernelFileShowsItsBuildLog) {
   EXPECT_NE(r.out.find("build log"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("gaussian_density.cl"), std::string::npos) << r.out;
   EXPECT_FALSE(test::file_exists(out));
+}
+
+// The program cache (opencl/program_cache.hpp): a fresh process writes one entry per program,
+// the next one builds from those entries and gives the same pair bit for bit as a build from
+// source (SURFDIFF_KERNEL_CACHE=off), without rewriting them; an entry with a changed byte is
+// refused by its checksum, rebuilt from source and written again; result.json reports t_setup.
+TEST(OpenCLCommandLine, ProgramCacheIsWrittenReusedAndACorruptEntryRebuilt) {
+  namespace fs = std::filesystem;
+  const std::string base = test::scratch_dir("program_cache"), cache = base + "/kernels";
+  fs::remove_all(cache);
+  auto pair = [&](const std::string& out, const std::string& cache_setting) {
+    return test::run({"env", "SURFDIFF_KERNEL_CACHE=" + cache_setting, test::surfdiff_binary(), "pair",
+                      test::data("zinc_fingers/1znf.pdb"), test::data("zinc_fingers/5znf.pdb"), "--spacing", "1.5",
+                      "--potential", "none", "-o", out});
+  };
+  ASSERT_EQ(pair(base + "/source", "off").exit_code, 0);
+  EXPECT_FALSE(fs::exists(cache));
+  auto r = pair(base + "/first", cache);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::map<std::string, fs::file_time_type> written;
+  for (const auto& f : fs::directory_iterator(cache)) written[f.path().string()] = fs::last_write_time(f);
+  EXPECT_EQ(written.size(), 4u) << "one entry per kernel file";
+  r = pair(base + "/cached", cache);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("t_setup"), std::string::npos) << r.out;
+  for (const auto& [path, time] : written) EXPECT_EQ(fs::last_write_time(path), time) << path << " rewritten";
+  for (const char* f : {"mapped.ply"}) {
+    EXPECT_EQ(test::read_file(base + "/source/" + f), test::read_file(base + "/first/" + f)) << f;
+    EXPECT_EQ(test::read_file(base + "/source/" + f), test::read_file(base + "/cached/" + f)) << f;
+  }
+  const auto json = nlohmann::json::parse(test::read_file(base + "/cached/result.json"));
+  EXPECT_GT(json["times_ms"]["t_setup"].get<double>(), 0.0);
+
+  const std::string victim = written.begin()->first;
+  std::string bytes = test::read_file(victim);
+  ASSERT_GT(bytes.size(), 100u);
+  bytes[bytes.size() / 2] = char(bytes[bytes.size() / 2] ^ 0x5a);
+  test::write_file(victim, bytes);
+  r = pair(base + "/rebuilt", cache);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(test::read_file(victim), bytes) << "the corrupt entry is written again";
+  EXPECT_EQ(test::read_file(base + "/source/mapped.ply"), test::read_file(base + "/rebuilt/mapped.ply"));
 }
