@@ -269,6 +269,21 @@ void EnsembleGraph::report_pdb2pqr(std::size_t member, const MemberProducts& m) 
   if (journal_) journal_->append_member(member, {{"label", m.structure.label}, {"pdb2pqr", pdb2pqr_json(m.pdb2pqr)}});
 }
 
+// Every device builds (or loads) its programs at once, each on a thread of its own, before the
+// first pair: no pair's phases pay for it, and devices do not build one after another.
+void EnsembleGraph::warm_devices() {
+  std::vector<std::thread> builders;
+  for (std::size_t d = 0; d < pools_.size(); ++d)
+    builders.emplace_back([this, d] {
+      try {
+        pools_[d]->base().warm_programs();
+      } catch (...) {
+        // Not here: the device's stages meet the same error and its pairs fail with the build log.
+      }
+    });
+  for (std::thread& t : builders) t.join();
+}
+
 PairFlow EnsembleGraph::admit(const PairTask& t) {
   const std::size_t now = ++in_flight_;
   std::size_t peak = peak_in_flight_.load();
@@ -341,6 +356,7 @@ void EnsembleGraph::run_graph(EnsembleSummary& sum) {
     if (!records_.back().ok) ++failed;
     if (progress) progress->update(n, failed);
   };
+  warm_devices();
   std::unique_ptr<Trace> trace;
   if (!options_.trace_file.empty()) trace = std::make_unique<Trace>();
   member_stages_.set_trace(trace.get());

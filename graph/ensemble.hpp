@@ -108,6 +108,7 @@ private:
   MemberProducts make_member(std::size_t i, const ocl::Context* c);  // the member cache's compute
   PairTask next_pair(tbb::flow_control& fc);                          // pairs (input node)
   PairFlow admit(const PairTask& t);
+  void warm_devices();
   PairRecord record(const PairFlow& p);
   PairRecord to_journal(const PairRecord& r);                         // journal (serial)
   void run_graph(EnsembleSummary& sum);
