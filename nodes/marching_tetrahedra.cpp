@@ -91,18 +91,27 @@ struct Extractor {
 }  // namespace
 
 std::vector<std::uint8_t> active_cells(const ScalarField& density, float iso) {
+  // A cell is active when its 8 corners are not all on one side of iso. Counted per row of
+  // cells: each column (i, j..j+1, k..k+1) of 4 corners once, then a cell is two columns.
   const Lattice& l = density.lattice;
   std::vector<std::uint8_t> active(l.voxels(), 0);
+  if (l.nx < 2) return active;
+  std::vector<std::uint8_t> column(std::size_t(l.nx));
   for (int k = 0; k + 1 < l.nz; ++k)
-    for (int j = 0; j + 1 < l.ny; ++j)
+    for (int j = 0; j + 1 < l.ny; ++j) {
+      const float* r00 = &density.values[l.index(0, j, k)];
+      const float* r10 = &density.values[l.index(0, j + 1, k)];
+      const float* r01 = &density.values[l.index(0, j, k + 1)];
+      const float* r11 = &density.values[l.index(0, j + 1, k + 1)];
+      for (int i = 0; i < l.nx; ++i)
+        column[std::size_t(i)] = std::uint8_t((nudged(r00[i], iso) >= iso) + (nudged(r10[i], iso) >= iso) +
+                                              (nudged(r01[i], iso) >= iso) + (nudged(r11[i], iso) >= iso));
+      std::uint8_t* out = &active[l.index(0, j, k)];
       for (int i = 0; i + 1 < l.nx; ++i) {
-        int inside = 0;
-        for (int c = 0; c < 8; ++c) {
-          const int* d = tetrahedra::kDirection[c];
-          inside += nudged(density.at(i + d[0], j + d[1], k + d[2]), iso) >= iso;
-        }
-        active[l.index(i, j, k)] = inside != 0 && inside != 8;
+        const int inside = column[std::size_t(i)] + column[std::size_t(i + 1)];
+        out[i] = inside != 0 && inside != 8;
       }
+    }
   return active;
 }
 
