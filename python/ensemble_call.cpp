@@ -80,6 +80,7 @@ py::dict summary_dict(const EnsembleSummary& s) {
   d["planned"] = s.planned, d["resumed"] = s.resumed, d["computed"] = s.computed, d["failed"] = s.failed;
   d["interrupted"] = s.interrupted, d["wall_s"] = s.wall_s, d["pairs_per_s"] = s.pairs_per_s;
   d["peak_rss_mb"] = s.peak_rss_mb, d["threads"] = s.threads, d["max_in_flight"] = s.max_in_flight;
+  d["device_pairs"] = s.device_pairs;  // per device of the device= list: the pairs it computed
   return d;
 }
 
@@ -96,8 +97,8 @@ py::dict ensemble(const py::list& items, const std::vector<std::string>& tokens,
   EnsembleOptions o;
   e.configure(members, o);
   if (!keep_files) o.journal_file.clear(), o.write_outputs = false;
-  const auto ctx = app::opencl_context(e.options.surface.device);
-  EnsembleGraph graph(std::move(members), o, out_dir, ctx);
+  // Several devices as on the command line: device="all" or "0,2" (pairs placed by readiness).
+  EnsembleGraph graph(std::move(members), o, out_dir, app::opencl_contexts(e.options.surface.device));
   const EnsembleSummary s = run_interruptibly(graph);
 
   py::dict out, matrices;

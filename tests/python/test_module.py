@@ -1,8 +1,10 @@
 """The Python module against the CLI on the same inputs: compare = surfdiff pair, ensemble =
 surfdiff ensemble; options are the CLI's; bad input raises InputError with the CLI's message."""
+import json
 import os
 import re
 import subprocess
+import sys
 
 import numpy as np
 import pandas as pd
@@ -175,3 +177,20 @@ def test_the_gil_is_released_while_computing():
     worker.join()
     assert result["G"].attrs["summary"]["computed"] == 9
     assert iterations >= 10
+
+
+def test_ensemble_on_every_device():
+    # device="all" as on the command line; PoCL offers two devices when told before it starts,
+    # so the call runs in a process of its own.
+    members = [data(f"zinc_fingers/{n}.pdb") for n in ("1ard", "1znf", "5znf")]
+    code = ("import json, sys, surfdiff\n"
+            "f = surfdiff.ensemble(sys.argv[1:], spacing=1.5, progress=False, device='all')\n"
+            "print(json.dumps({'pairs': f['G'].attrs['summary']['device_pairs'],"
+            " 'G': f['G'].values.tolist()}))\n")
+    env = dict(os.environ, POCL_DEVICES="pthread pthread")
+    out = subprocess.run([sys.executable, "-c", code, *members], env=env, stdout=subprocess.PIPE, text=True,
+                         check=True).stdout
+    got = json.loads(out.splitlines()[-1])
+    assert len(got["pairs"]) == 2 and sum(got["pairs"]) == 6, got["pairs"]
+    one = surfdiff.ensemble(members, spacing=1.5, progress=False)["G"].values
+    np.testing.assert_array_equal(np.array(got["G"]), one)
