@@ -352,8 +352,16 @@ void EnsembleGraph::run_graph(EnsembleSummary& sum) {
   std::unique_ptr<Progress> progress;
   if (options_.progress) progress = std::make_unique<Progress>(sum.planned, sum.resumed);
   std::size_t failed = 0;
+  std::vector<std::size_t> on_device(pools_.size(), 0);
   on_progress_ = [&](std::size_t n, std::size_t) {
-    if (!records_.back().ok) ++failed;
+    const PairRecord& r = records_.back();
+    if (!r.ok) ++failed;
+    if (r.ok && r.device >= 0 && std::size_t(r.device) < on_device.size()) ++on_device[std::size_t(r.device)];
+    if (progress && on_device.size() > 1) {  // "devices 12+8": the pairs each device computed
+      std::string note = "devices ";
+      for (std::size_t d = 0; d < on_device.size(); ++d) note += (d ? "+" : "") + std::to_string(on_device[d]);
+      progress->set_note(note);
+    }
     if (progress) progress->update(n, failed);
   };
   warm_devices();

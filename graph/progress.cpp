@@ -50,18 +50,19 @@ void Progress::print(std::size_t done, bool final_line) {
   const double eta = rate > 0 ? double(total_ - have) / rate : -1;
   char failed[48] = "";
   if (failed_) std::snprintf(failed, sizeof failed, ", %zu failed", failed_);
+  const char* note = note_.c_str();
   if (tty_) {
     const int width = 30;
     const int fill = total_ ? int(double(width) * double(have) / double(total_)) : width;
     std::string bar(std::size_t(fill), '=');
     if (fill < width) bar += '>', bar += std::string(std::size_t(width - fill - 1), ' ');
-    std::fprintf(out_, "\r[%s] %zu/%zu %s%s  %.2f %s/s  ETA %s ", bar.c_str(), have, total_,
-                 unit_.c_str(), failed, rate, unit_.c_str(), clock_text(eta).c_str());
+    std::fprintf(out_, "\r[%s] %zu/%zu %s%s  %.2f %s/s  ETA %s %s", bar.c_str(), have, total_,
+                 unit_.c_str(), failed, rate, unit_.c_str(), clock_text(eta).c_str(), note);
     if (final_line) std::fprintf(out_, "\n");
   } else {
-    std::fprintf(out_, "progress: %zu/%zu %s done%s, %.2f %s/s, elapsed %s, ETA %s\n", have, total_,
+    std::fprintf(out_, "progress: %zu/%zu %s done%s, %.2f %s/s, elapsed %s, ETA %s%s%s\n", have, total_,
                  unit_.c_str(), failed, rate, unit_.c_str(), clock_text(elapsed).c_str(),
-                 clock_text(eta).c_str());
+                 clock_text(eta).c_str(), *note ? ", " : "", note);
   }
   std::fflush(out_);
 }

@@ -421,6 +421,27 @@ TEST(Ensemble, TheFasterDeviceTakesMorePairs) {
   }
 }
 
+// On several devices the progress lines say how many pairs each device computed so far.
+TEST(Ensemble, ProgressGivesThePairsPerDevice) {
+  const std::string dir = test::scratch_dir("ensemble_progress_devices");
+  std::vector<std::string> argv = {"env", "POCL_DEVICES=pthread pthread"};
+  const auto e = ensemble(dir, {test::data("zinc_fingers/1ard.pdb"), test::data("zinc_fingers/1znf.pdb"),
+                                test::data("zinc_fingers/5znf.pdb")},
+                          {"--spacing", "1.5", "--device", "all"});
+  argv.insert(argv.end(), e.begin(), e.end());
+  const auto r = test::run(argv);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::string last;
+  for (const std::string& line : test::lines_of(r.out))
+    if (line.rfind("progress: ", 0) == 0) last = line;
+  ASSERT_FALSE(last.empty()) << r.out;
+  const std::size_t at = last.find("devices ");
+  ASSERT_NE(at, std::string::npos) << last;
+  int a = -1, b = -1;
+  ASSERT_EQ(std::sscanf(last.c_str() + at, "devices %d+%d", &a, &b), 2) << last;
+  EXPECT_EQ(a + b, 6) << last << " (the 6 off-diagonal pairs)";
+}
+
 // A device whose kernels fail (SURFDIFF_FAIL_DEVICE=1, one of two): its pairs move to the other
 // device, each moved pair's journal record names the failure, the device is retired after two
 // failures in a row, and the matrices are the one-device run's. With no device left to move to,
