@@ -45,14 +45,17 @@ int run_view(ViewArgs& a) {
   }
   if (o.frames < 0) throw InputError("--frames", "must be >= 0");
   if (!o.screenshot.empty() && o.frames == 0) throw InputError("--screenshot", "needs --frames N (the frame to save)");
-  // A click on a pair not stored under DIR/pairs/ computes it from the ensemble's journal header
-  // or summary.json (the OpenCL context is made on the first such click).
-  const std::string dir = a.dir, device = a.device;
+  // A click on a pair not stored under DIR/pairs/ computes it, on a thread of its own, from the
+  // ensemble's journal header or summary.json. The OpenCL context and its programs are made here,
+  // on the GUI thread: PoCL's first use sets up LLVM, which gives the thread it runs on a signal
+  // stack of its own, and a thread that then exits is not where that should happen.
+  const std::string dir = a.dir;
   namespace fs = std::filesystem;
-  if (fs::exists(fs::path(dir) / "journal.jsonl") || fs::exists(fs::path(dir) / "summary.json"))
-    o.compute_pair = [dir, device](std::size_t i, std::size_t j) {
-      return compute_ensemble_pair(dir, i, j, opencl_context(device).get());
-    };
+  if (fs::exists(fs::path(dir) / "journal.jsonl") || fs::exists(fs::path(dir) / "summary.json")) {
+    std::shared_ptr<ocl::Context> ctx = opencl_context(a.device);
+    ctx->warm_programs();
+    o.compute_pair = [dir, ctx](std::size_t i, std::size_t j) { return compute_ensemble_pair(dir, i, j, ctx.get()); };
+  }
   const int rc = run_viewer(a.dir, o);
   if (!o.screenshot.empty()) std::printf("wrote %s\n", o.screenshot.c_str());
   return rc;

@@ -269,19 +269,18 @@ void EnsembleGraph::report_pdb2pqr(std::size_t member, const MemberProducts& m) 
   if (journal_) journal_->append_member(member, {{"label", m.structure.label}, {"pdb2pqr", pdb2pqr_json(m.pdb2pqr)}});
 }
 
-// Every device builds (or loads) its programs at once, each on a thread of its own, before the
-// first pair: no pair's phases pay for it, and devices do not build one after another.
+// Every device builds (or loads) its programs before the first pair, so that no pair's phases
+// pay for it. On the calling thread, one device after another: a program built from source
+// runs clang, whose LLVM gives the building thread a signal stack of its own, and a thread made
+// here to exit afterwards is not where that should happen (ASan cannot unmap such a stack).
 void EnsembleGraph::warm_devices() {
-  std::vector<std::thread> builders;
-  for (std::size_t d = 0; d < pools_.size(); ++d)
-    builders.emplace_back([this, d] {
-      try {
-        pools_[d]->base().warm_programs();
-      } catch (...) {
-        // Not here: the device's stages meet the same error and its pairs fail with the build log.
-      }
-    });
-  for (std::thread& t : builders) t.join();
+  for (const auto& pool : pools_) {
+    try {
+      pool->base().warm_programs();
+    } catch (...) {
+      // Not here: the device's stages meet the same error and its pairs fail with the build log.
+    }
+  }
 }
 
 PairFlow EnsembleGraph::admit(const PairTask& t) {
