@@ -1,8 +1,8 @@
 #include "graph/pair_chain.hpp"
 
-#include <chrono>
 #include <cstdio>
 
+#include "graph/clock.hpp"
 #include "graph/pair_stages.hpp"
 #include "nodes/error.hpp"
 #include "nodes/marching_tetrahedra.hpp"
@@ -10,15 +10,6 @@
 #include "nodes/pair_lattice.hpp"
 
 namespace surfdiff {
-
-namespace {
-
-double now_ms() {
-  using namespace std::chrono;
-  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
-
-}  // namespace
 
 PotentialOptions parse_potential(const std::string& spec) {
   PotentialOptions p;

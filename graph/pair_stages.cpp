@@ -1,23 +1,14 @@
 #include "graph/pair_stages.hpp"
 
-#include <chrono>
 #include <cstdio>
 #include <utility>
 
+#include "graph/clock.hpp"
 #include "nodes/error.hpp"
 #include "nodes/pair_lattice.hpp"
 #include "nodes/pipsa_similarity.hpp"
 
 namespace surfdiff {
-
-namespace {
-
-double now_ms() {
-  using namespace std::chrono;
-  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
-
-}  // namespace
 
 MappingOptions mapping_options(const PairOptions& o) {
   MappingOptions mo = o.mapping;

@@ -1,10 +1,10 @@
 #include "graph/stage_nodes.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <functional>
 #include <stdexcept>
 
+#include "graph/clock.hpp"
 #include "opencl/blocking_waits.hpp"
 #include "opencl/error.hpp"
 #include "opencl/gvf.hpp"
@@ -127,10 +127,6 @@ const std::vector<StageInfo>& PairStageNodes::stages() {
 
 namespace {
 
-double now_ms() {
-  using namespace std::chrono;
-  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
 
 // Counts this thread's blocking OpenCL calls into a stage's counter while it lives.
 struct CountBlockingWaits {
@@ -387,8 +383,8 @@ void PairStageNodes::run_async(const PairFlow& in, AsyncNode::gateway_type& gate
     return;
   }
   const CountBlockingWaits counting(*waits_[stage]);
-  const std::string name = stages()[stage].name;
-  const StageSpan span{trace_, stage == kMap ? "map enqueue" : "refine enqueue", in, devices_, false};
+  const std::string name = stages()[stage].name, enqueue = name + " enqueue";
+  const StageSpan span{trace_, enqueue.c_str(), in, devices_, false};
   PairFlow p = in;
   try {
     ContextPool& pool = *devices_.at(std::size_t(std::max(0, p.device)));
@@ -505,54 +501,32 @@ void PairStageNodes::refine_walks_body(const PairFlow& in, AsyncNode::gateway_ty
   });
 }
 
-// Enqueues the pair's GVF and returns; finish_gvf puts the pair on from the completion thread.
+// Enqueues the pair's GVF and returns; the completion thread puts the pair on when it is done.
 void PairStageNodes::gvf_body(const PairFlow& in, AsyncNode::gateway_type& gateway) {
-  if (!in.ok()) {
-    gateway.try_put(in);
-    return;
-  }
-  const CountBlockingWaits counting(*waits_[kGvf]);
-  PairFlow p = in;
-  if (options_->gvf.tolerance > 0.0f) {  // an early stop reads residuals on the host: synchronous
+  if (in.ok() && options_->gvf.tolerance > 0.0f) {  // an early stop reads residuals on the host: synchronous
+    const CountBlockingWaits counting(*waits_[kGvf]);
     gateway.try_put(stage_body([this](PairFlow& q, const ocl::Context* c) {
                       q.field = std::make_shared<const PairField>(gvf_stage(*q.geometry, *options_, c));
-                    }, StagePlace::Device, devices_, *waits_[kGvf], trace_, "gvf")(p));
+                    }, StagePlace::Device, devices_, *waits_[kGvf], trace_, "gvf")(in));
     return;
   }
-  const StageSpan enqueue_span{trace_, "gvf enqueue", p, devices_, false};
-  try {
+  run_async(in, gateway, kGvf, [this](PairFlow& p, std::shared_ptr<ContextPool::Lease> lease,
+                                      std::function<void(PairFlow)> finish) {
     const double t0 = now_ms();
-    const double t0_us = trace_ ? trace_->now_us() : 0;
-    ContextPool& pool = *devices_.at(std::size_t(std::max(0, p.device)));
-    std::shared_ptr<ContextPool::Lease> lease(new ContextPool::Lease(pool.acquire()));
     const PairGeometry& g = *p.geometry;
     std::shared_ptr<GvfPending> pending = enqueue_two_way_gvf(g.density_S, g.active_S, g.density_T, g.active_T,
                                                               options_->gvf, *lease->get());
-    gateway.reserve_wait();
-    try {
-      cl_event done = pending->commands->done;
-      completion_.when_complete(done, [this, p, pending, lease, t0, t0_us, &gateway](cl_int status) mutable {
-        PairFlow q = std::move(p);
-        if (trace_)
-          trace_->device_span(std::max(0, q.device), lease->get()->device().name, "gvf", pair_name(q), t0_us,
-                              trace_->now_us());
-        if (status == CL_COMPLETE)
-          q.field = std::make_shared<const PairField>(PairField{finish_two_way_gvf(*pending), now_ms() - t0});
-        else
-          q.error = "the GVF on " + lease->get()->device().name + " failed: " + ocl::error_name(status);
-        pending.reset();  // the event and buffers, then the queue, go back before the pair goes on
-        lease.reset();
-        gateway.try_put(q);
-        gateway.release_wait();
-      });
-    } catch (...) {
-      gateway.release_wait();
-      throw;
-    }
-  } catch (...) {
-    p.error = error_text(std::current_exception());
-    gateway.try_put(p);
-  }
+    const std::string device = lease->get()->device().name;
+    completion_.when_complete(pending->commands->done, [p, pending, t0, device, finish](cl_int status) mutable {
+      PairFlow q = std::move(p);
+      if (status == CL_COMPLETE)
+        q.field = std::make_shared<const PairField>(PairField{finish_two_way_gvf(*pending), now_ms() - t0});
+      else
+        q.error = "the GVF on " + device + " failed: " + ocl::error_name(status);
+      pending.reset();  // the event and buffers go before the pair goes on
+      finish(q);
+    });
+  });
 }
 
 }  // namespace surfdiff
