@@ -145,7 +145,7 @@ EnsembleGraph::EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, 
       dir_(std::move(out_dir)),
       pools_(device_pools(std::move(devices))),
       pool_(*pools_.front()),
-      cache_(members_.size(), [this](std::size_t i, const ocl::Context* c) { return make_member(i, c); },
+      cache_(members_.size(), member_recipe(),
              budget(members_, options_, thread_count(options_.threads)).cache),
       max_in_flight_(budget(members_, options_, thread_count(options_.threads)).in_flight),
       threads_(thread_count(options_.threads)),
@@ -184,11 +184,17 @@ void EnsembleGraph::connect() {
   tbb::flow::make_edge(release_, limiter_.decrementer());
 }
 
-MemberProducts EnsembleGraph::make_member(std::size_t i, const ocl::Context* c) {
-  MemberProducts m = prepare_member(members_[i], options_.pair, "", c);
-  if (m.from_pdb2pqr) report_pdb2pqr(i, m);
-  if (options_.attribute) m.potential = options_.attribute(members_[i]);
-  return m;
+// The members as read, the run's options, and after each member: pdb2pqr's report, the
+// caller's attribute.
+MemberRecipe EnsembleGraph::member_recipe() {
+  MemberRecipe r;
+  r.structure = [this](std::size_t i) -> const Structure& { return members_.at(i); };
+  r.options = std::make_shared<const PairOptions>(options_.pair);
+  r.finish = [this](std::size_t i, MemberProducts& m) {
+    if (m.from_pdb2pqr) report_pdb2pqr(i, m);
+    if (options_.attribute) m.potential = options_.attribute(members_[i]);
+  };
+  return r;
 }
 
 // The input node's body: the next pending pair of the plan, or of task_source when set (skipping
@@ -248,14 +254,15 @@ std::string EnsembleGraph::dot() const {
     << "  admit [label=\"admit\\nconcurrency unlimited\\nhost\"];\n";
   const auto& member = MemberStageNodes::stages();
   dot_stage(d, member[0], "serial", device);
-  dot_stage(d, member[1], bounded, device);
+  for (std::size_t k = 1; k < member.size(); ++k) dot_stage(d, member[k], "unlimited", device);
   for (const StageInfo& s : PairStageNodes::stages()) dot_stage(d, s, bounded, device);
   d << "  record [label=\"record\\nconcurrency unlimited\\nhost\"];\n"
     << "  journal [label=\"journal (serial)\\nhost\"];\n  finished [label=\"finished (broadcast)\"];\n"
     << "  release [label=\"release\"];\n"
     << "  pairs -> limiter -> admit -> member_cache;\n"
-    << "  member_cache -> member_products [label=\"member request\"];\n"
-    << "  member_products -> member_cache [label=\"member products\"];\n"
+    << "  member_cache -> member_input [label=\"member request\"];\n  member_input";
+  for (std::size_t k = 2; k < member.size(); ++k) d << " -> " << member[k].name;
+  d << ";\n  member_finish -> member_cache [label=\"member products\"];\n"
     << "  self_pairs [label=\"self_pairs\\nS = T: no stages (all differences 0)\\nhost\"];\n"
     << "  self_pairs -> record [label=\"S = T\"];\n  member_cache -> self_pairs";
   for (const StageInfo& s : PairStageNodes::stages()) d << " -> " << s.name;

@@ -105,7 +105,7 @@ public:
 
 private:
   void connect();                                                     // the edges
-  MemberProducts make_member(std::size_t i, const ocl::Context* c);  // the member cache's compute
+  MemberRecipe member_recipe();  // the member cache's
   PairTask next_pair(tbb::flow_control& fc);                          // pairs (input node)
   PairFlow admit(const PairTask& t);
   void warm_devices();

@@ -1,11 +1,20 @@
 #include "graph/member_cache.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace surfdiff {
 
-MemberCache::MemberCache(std::size_t members, Compute compute, std::size_t capacity)
-    : slots_(members), compute_(std::move(compute)), capacity_(std::max<std::size_t>(capacity, 2)) {}
+MemberCache::MemberCache(std::size_t members, MemberRecipe recipe, std::size_t capacity)
+    : slots_(members), recipe_(std::move(recipe)), capacity_(std::max<std::size_t>(capacity, 2)) {
+  if (!recipe_.structure || !recipe_.options) throw std::invalid_argument("MemberCache: a recipe without structures or options");
+}
+
+MemberProducts MemberCache::compute(std::size_t i, const ocl::Context* ctx) const {
+  MemberProducts m = prepare_member(recipe_.structure(i), *recipe_.options, "", ctx);
+  if (recipe_.finish) recipe_.finish(i, m);
+  return m;
+}
 
 std::shared_ptr<const MemberProducts> MemberCache::get(std::size_t i, const ocl::Context* ctx) {
   std::unique_lock<std::mutex> lock(mutex_);
@@ -22,7 +31,7 @@ std::shared_ptr<const MemberProducts> MemberCache::get(std::size_t i, const ocl:
   std::shared_ptr<const MemberProducts> made;
   std::exception_ptr error;
   try {
-    made = std::make_shared<const MemberProducts>(compute_(i, ctx));
+    made = std::make_shared<const MemberProducts>(compute(i, ctx));
   } catch (...) {
     error = std::current_exception();
   }
@@ -93,10 +102,12 @@ std::size_t MemberCache::resident() const {
   return lru_.size();
 }
 
-MemberCache::Compute prepare_members(std::vector<Structure> members, PairOptions o) {
+MemberRecipe prepare_members(std::vector<Structure> members, PairOptions o) {
   auto m = std::make_shared<const std::vector<Structure>>(std::move(members));
-  auto options = std::make_shared<const PairOptions>(std::move(o));
-  return [m, options](std::size_t i, const ocl::Context* ctx) { return prepare_member(m->at(i), *options, "", ctx); };
+  MemberRecipe r;
+  r.structure = [m](std::size_t i) -> const Structure& { return m->at(i); };
+  r.options = std::make_shared<const PairOptions>(std::move(o));
+  return r;
 }
 
 }  // namespace surfdiff

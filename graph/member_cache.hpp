@@ -13,13 +13,20 @@
 
 namespace surfdiff {
 
+// How member i's products are made: prepare_member(structure(i), *options, "", ctx) (or its
+// steps, stage by stage, in MemberStageNodes), then finish(i, products) when set (a report, a
+// caller's own attribute). structure may throw: that is member i's error.
+struct MemberRecipe {
+  std::function<const Structure&(std::size_t member)> structure;
+  std::shared_ptr<const PairOptions> options;
+  std::function<void(std::size_t member, MemberProducts&)> finish;
+};
+
 class MemberCache {
 public:
-  using Compute = std::function<MemberProducts(std::size_t member, const ocl::Context* ctx)>;
-
   // capacity: members kept resident at most (least recently used ones are dropped once no pair
   // holds them; a dropped member is recomputed if asked for again, which recomputations() counts).
-  MemberCache(std::size_t members, Compute compute, std::size_t capacity);
+  MemberCache(std::size_t members, MemberRecipe recipe, std::size_t capacity);
 
   // The products of member i: computed by the first caller, waited for by concurrent callers.
   // A member whose computation failed rethrows its error to every caller.
@@ -30,7 +37,8 @@ public:
   // (the caller computes it with compute() and hands the outcome to store()).
   enum class State { Ready, Failed, Computing, Claimed };
   State claim(std::size_t i, std::shared_ptr<const MemberProducts>& products, std::exception_ptr& error);
-  MemberProducts compute(std::size_t i, const ocl::Context* ctx) const { return compute_(i, ctx); }
+  MemberProducts compute(std::size_t i, const ocl::Context* ctx) const;  // the recipe, waiting for ctx
+  const MemberRecipe& recipe() const { return recipe_; }
   void store(std::size_t i, std::shared_ptr<const MemberProducts> made, std::exception_ptr error);
 
   std::size_t size() const { return slots_.size(); }  // members
@@ -50,13 +58,13 @@ private:
   std::condition_variable ready_;
   std::vector<Slot> slots_;
   std::list<std::size_t> lru_;  // resident members, most recent first
-  Compute compute_;
+  MemberRecipe recipe_;
   std::size_t capacity_;
 };
 
-// The Compute of a cache over these structures, for a program that builds its MemberCache
-// without EnsembleGraph: prepare_member(members[i], o, "", ctx). It owns its copy of the
-// structures and options; a member outside them throws std::out_of_range.
-MemberCache::Compute prepare_members(std::vector<Structure> members, PairOptions o);
+// The recipe of a cache over these structures, for a program that builds its MemberCache
+// without EnsembleGraph. It owns its copy of the structures and options; a member outside them
+// throws std::out_of_range.
+MemberRecipe prepare_members(std::vector<Structure> members, PairOptions o);
 
 }  // namespace surfdiff

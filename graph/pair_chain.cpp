@@ -5,8 +5,6 @@
 #include "graph/clock.hpp"
 #include "graph/pair_stages.hpp"
 #include "nodes/error.hpp"
-#include "nodes/marching_tetrahedra.hpp"
-#include "nodes/opendx.hpp"
 #include "nodes/pair_lattice.hpp"
 
 namespace surfdiff {
@@ -54,82 +52,6 @@ void PairOptions::validate() const {
   if (!(potential.outlier_bound > 0)) throw InputError("--phi-bound", "must be > 0 kT/e");
   if (!(unmapped.tolerance >= 0 && unmapped.tolerance < 1))
     throw InputError("--unmapped-tolerance", "must lie in [0, 1)");
-}
-
-namespace {
-
-// A member's potential and the atoms it belongs to (SPEC §9; one atom set per member).
-struct MemberPotential {
-  std::shared_ptr<const ScalarAttribute> potential;  // null: no attribute
-  Structure atoms;  // the atoms the surface is to be built from
-  bool from_pdb2pqr = false;
-  Pdb2pqrChanges changes;
-};
-
-MemberPotential apbs_member_potential(const Structure& s, const PairOptions& o) {
-  MemberPotential p;
-  const ApbsMap map = apbs_potential(s, o.potential.apbs);
-  p.potential = grid_attribute(map.map, "potential (apbs: " + map.map_path + ")");
-  if (s.has_charges && s.has_radii) {  // PQR input: apbs ran on these very atoms
-    p.atoms = s;
-    return p;
-  }
-  p.atoms = read_pqr(map.pqr_path, o.structure);
-  p.atoms.path = s.path, p.atoms.label = s.label, p.atoms.model = s.model;
-  p.from_pdb2pqr = true;
-  p.changes = pdb2pqr_changes(s, p.atoms);
-  return p;
-}
-
-MemberPotential member_potential(const Structure& s, const PairOptions& o, const std::string& dx_path) {
-  using K = PotentialOptions::Kind;
-  MemberPotential p;
-  switch (o.potential.kind) {
-    case K::Apbs: return apbs_member_potential(s, o);
-    case K::None: break;
-    case K::Auto:
-      if (s.has_charges) p.potential = coulomb_attribute(s, o.potential.coulomb);
-      break;
-    case K::Coulomb: p.potential = coulomb_attribute(s, o.potential.coulomb); break;
-    case K::Dx:  // the user's map: its atoms are unknown here (the outlier count is the guard)
-      if (dx_path.empty()) throw InputError("--potential", "no .dx map given for " + s.path);
-      p.potential = grid_attribute(read_opendx(dx_path), "potential (dx: " + dx_path + ")");
-      break;
-  }
-  p.atoms = s;
-  return p;
-}
-
-}  // namespace
-
-MemberProducts prepare_member(const Structure& s, const PairOptions& o, const std::string& dx_path,
-                              const ocl::Context* ctx) {
-  MemberProducts m;
-  m.structure = s;
-  // The potential first: with pdb2pqr it decides which atoms the surface is made of.
-  double t0 = now_ms();
-  MemberPotential p = member_potential(s, o, dx_path);
-  m.potential = std::move(p.potential);
-  m.surface_structure = std::move(p.atoms);
-  m.from_pdb2pqr = p.from_pdb2pqr;
-  m.pdb2pqr = std::move(p.changes);
-  m.t_potential = now_ms() - t0;
-
-  t0 = now_ms();
-  m.atoms = density_atoms(m.surface_structure, o.density);
-  const Lattice lattice = density_lattice(m.atoms, o.density);
-  m.density = gaussian_density(m.atoms, lattice, o.density, ctx);
-  m.t_vol = now_ms() - t0;
-
-  t0 = now_ms();
-  m.surface = marching_tetrahedra(m.density.field, {o.density.iso});
-  if (m.surface.mesh.triangles.empty())
-    throw InputError(s.path, "the surface is empty at iso " + std::to_string(o.density.iso));
-  RegularisationOptions ro = o.regularisation;
-  ro.iso = o.density.iso;
-  m.regularisation = regularise(m.surface.mesh, m.density.field, ro, ctx);
-  m.t_mesh = now_ms() - t0;
-  return m;
 }
 
 PairResult compare_pair(const MemberProducts& S, const MemberProducts& T, const PairOptions& o,

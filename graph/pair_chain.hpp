@@ -77,7 +77,8 @@ struct MemberProducts {
   double t_vol = 0, t_mesh = 0, t_potential = 0;     // ms
 };
 
-// dx_path: the member's map when options.potential.kind is Dx.
+// dx_path: the member's map when options.potential.kind is Dx. The member chain's steps
+// (graph/member_chain.hpp) in a row, waiting for ctx's device (serial C++ without ctx).
 MemberProducts prepare_member(const Structure& s, const PairOptions& o, const std::string& dx_path,
                               const ocl::Context* ctx);
 

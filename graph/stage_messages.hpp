@@ -31,6 +31,17 @@ struct MemberMessage {
   std::exception_ptr error;
 };
 
+struct MemberDraft;  // graph/member_chain.hpp
+
+// A member on its way through the member stages: the draft is filled stage by stage (the one
+// mutable product of the graph: only the stage that holds the message touches it).
+struct MemberFlow {
+  std::size_t member = 0;
+  std::shared_ptr<MemberDraft> draft;
+  std::exception_ptr error;  // set: a stage failed, the later ones pass the message on
+  bool ok() const { return !error; }
+};
+
 // The walkways (GVF and reach density per node) of a pair on its device: made by map, used by
 // map and refine, freed when the pair leaves its device.
 struct PairWalkways {

@@ -5,10 +5,12 @@
 #include <stdexcept>
 
 #include "graph/clock.hpp"
+#include "graph/member_chain.hpp"
 #include "opencl/blocking_waits.hpp"
 #include "opencl/error.hpp"
 #include "opencl/gvf.hpp"
 #include "opencl/mapping.hpp"
+#include "opencl/regularisation.hpp"
 
 namespace surfdiff {
 
@@ -30,18 +32,89 @@ std::string pair_name(const PairFlow& p) {
 
 // ---- member stages ----
 
+namespace {
+
+// Counts this thread's blocking OpenCL calls into a stage's counter while it lives.
+struct CountBlockingWaits {
+  explicit CountBlockingWaits(std::atomic<std::size_t>& c) { ocl::count_blocking_waits_into(&c); }
+  ~CountBlockingWaits() { ocl::count_blocking_waits_into(nullptr); }
+};
+
+// Drives a walk (ocl::MapWalk, ocl::RegularisationWalk: start(), then advance() after each
+// event until it returns nullptr) from the completion thread: each completed event either
+// enqueues the next launch or ends the walk with done (its error, if any) there.
+using WalkDone = std::function<void(std::exception_ptr)>;
+template <class Walk>
+void drive_walk(CompletionThread& completion, std::shared_ptr<Walk> walk, cl_event e, const WalkDone& done,
+                const std::string& what) {
+  if (!e) {
+    done(nullptr);
+    return;
+  }
+  completion.when_complete(e, [&completion, walk, done, what](cl_int status) {
+    if (status != CL_COMPLETE) {
+      done(std::make_exception_ptr(std::runtime_error(what + " failed: " + ocl::error_name(status))));
+      return;
+    }
+    cl_event next = nullptr;
+    try {
+      next = walk->advance();
+    } catch (...) {
+      done(std::current_exception());
+      return;
+    }
+    drive_walk(completion, walk, next, done, what);
+  });
+}
+
+std::string member_name(const MemberFlow& f) {
+  std::string s = "member " + std::to_string(f.member);
+  if (f.draft && !f.draft->m.structure.label.empty()) s += " " + f.draft->m.structure.label;
+  return s;
+}
+
+// A host span of one member stage, recorded when it goes out of scope.
+struct MemberSpan {
+  Trace* trace;
+  const char* name;
+  const MemberFlow& f;
+  double t0 = trace ? trace->now_us() : 0;
+  ~MemberSpan() {
+    if (trace) trace->host_span(name, member_name(f), t0, trace->now_us());
+  }
+};
+
+constexpr std::size_t kMemberInput = 1, kMemberDensity = 2, kMemberSurface = 3, kMemberRegularise = 4,
+                      kMemberFinish = 5;  // in MemberStageNodes::stages()
+
+}  // namespace
+
 MemberStageNodes::MemberStageNodes(tbb::flow::graph& g, MemberCache& cache, ContextPool& pool)
-    : cache_(cache),
+    : graph_(g),
+      cache_(cache),
       pool_(pool),
       waiting_(cache.size()),
       indexer_(g),
       cache_node_(g, tbb::flow::serial,
                   [this](const Indexed::output_type& in, CacheNode::output_ports_type& ports) { on_input(in, ports); }),
-      products_(g, tbb::flow::unlimited, [this](const MemberRequest& r) { return compute(r); }) {
+      input_(g, tbb::flow::unlimited, [this](const MemberRequest& r) { return input_body(r); }),
+      density_(g, tbb::flow::unlimited,
+               [this](const MemberFlow& f, DeviceStep::gateway_type& gw) { density_body(f, gw); }),
+      surface_(g, tbb::flow::unlimited, [this](const MemberFlow& f) { return surface_body(f); }),
+      regularise_(g, tbb::flow::unlimited,
+                  [this](const MemberFlow& f, DeviceStep::gateway_type& gw) { regularise_body(f, gw); }),
+      finish_(g, tbb::flow::unlimited, [this](const MemberFlow& f) { return finish_body(f); }) {
+  for (std::size_t k = 0; k < stages().size(); ++k) waits_.push_back(std::make_unique<std::atomic<std::size_t>>(0));
   tbb::flow::make_edge(indexer_, cache_node_);
-  tbb::flow::make_edge(tbb::flow::output_port<0>(cache_node_), products_);
-  tbb::flow::make_edge(products_, tbb::flow::input_port<1>(indexer_));
+  tbb::flow::make_edge(tbb::flow::output_port<0>(cache_node_), input_);
+  tbb::flow::make_edge(input_, density_);
+  tbb::flow::make_edge(density_, surface_);
+  tbb::flow::make_edge(surface_, regularise_);
+  tbb::flow::make_edge(regularise_, finish_);
+  tbb::flow::make_edge(finish_, tbb::flow::input_port<1>(indexer_));
 }
+
+MemberStageNodes::~MemberStageNodes() { graph_.wait_for_all(); }
 
 tbb::flow::receiver<PairFlow>& MemberStageNodes::input() { return tbb::flow::input_port<0>(indexer_); }
 tbb::flow::sender<PairFlow>& MemberStageNodes::output() { return tbb::flow::output_port<1>(cache_node_); }
@@ -49,10 +122,20 @@ tbb::flow::sender<PairFlow>& MemberStageNodes::output() { return tbb::flow::outp
 const std::vector<StageInfo>& MemberStageNodes::stages() {
   static const std::vector<StageInfo> s = {
       {"member_cache", "owns the member products; a pair waits here for its two members", StagePlace::Host},
-      {"member_products", "structure, density, surface (marching tetrahedra + regularisation), potential",
+      {"member_input", "potential (APBS, Coulomb or a map), the surface's atoms, their lattice", StagePlace::Host},
+      {"member_density", "Gaussian density on the member's lattice", StagePlace::Device},
+      {"member_surface", "marching tetrahedra, the regularisation's plan", StagePlace::Host},
+      {"member_regularise", "the regularisation's iterations and the projection onto the level set",
        StagePlace::Device},
+      {"member_finish", "the regularised mesh's normals; the member's products", StagePlace::Host},
   };
   return s;
+}
+
+std::size_t MemberStageNodes::blocking_waits(const std::string& stage) const {
+  for (std::size_t k = 0; k < stages().size(); ++k)
+    if (stages()[k].name == stage) return waits_[k]->load();
+  throw std::invalid_argument("no member stage '" + stage + "'");
 }
 
 void MemberStageNodes::on_input(const Indexed::output_type& in, CacheNode::output_ports_type& ports) {
@@ -90,21 +173,121 @@ void MemberStageNodes::resolve(PairFlow p, CacheNode::output_ports_type& ports) 
   std::get<1>(ports).try_put(p);
 }
 
-MemberMessage MemberStageNodes::compute(const MemberRequest& r) {
-  MemberMessage m;
-  m.member = r.member;
-  const double t0 = trace_ ? trace_->now_us() : 0;
-  struct Span {  // recorded however compute() ends
-    Trace* trace;
-    double t0;
-    std::string pair;
-    ~Span() {
-      if (trace) trace->host_span("member_products", pair, t0, trace->now_us());
-    }
-  } span{trace_, t0, "member " + std::to_string(r.member)};
+MemberFlow MemberStageNodes::input_body(const MemberRequest& r) {
+  MemberFlow f;
+  f.member = r.member;
+  const CountBlockingWaits counting(*waits_[kMemberInput]);
+  const MemberSpan span{trace_, "member_input", f};
   try {
-    ContextPool::Lease lease = pool_.acquire();
-    m.products = std::make_shared<const MemberProducts>(cache_.compute(r.member, lease.get()));
+    const MemberRecipe& recipe = cache_.recipe();
+    f.draft = std::make_shared<MemberDraft>();
+    member_input(*f.draft, recipe.structure(r.member), *recipe.options, "");
+  } catch (...) {
+    f.error = std::current_exception();
+  }
+  return f;
+}
+
+void MemberStageNodes::run_async(const MemberFlow& in, DeviceStep::gateway_type& gateway, std::size_t stage,
+                                 const Start& start) {
+  if (!in.ok()) {
+    gateway.try_put(in);
+    return;
+  }
+  const CountBlockingWaits counting(*waits_[stage]);
+  const std::string name = stages()[stage].name, enqueue = name + " enqueue";
+  MemberFlow f = in;
+  const MemberSpan span{trace_, enqueue.c_str(), f};
+  try {
+    std::shared_ptr<ContextPool::Lease> lease(new ContextPool::Lease(pool_.acquire()));
+    const double t0_us = trace_ ? trace_->now_us() : 0;
+    gateway.reserve_wait();
+    try {
+      start(f, *lease->get(), [this, &gateway, lease, t0_us, name](MemberFlow done) {
+        if (trace_)
+          trace_->device_span(0, lease->get()->device().name, name.c_str(), member_name(done), t0_us,
+                              trace_->now_us());
+        gateway.try_put(done);
+        gateway.release_wait();
+      });
+    } catch (...) {
+      gateway.release_wait();
+      throw;
+    }
+  } catch (...) {
+    f.error = std::current_exception();
+    gateway.try_put(f);
+  }
+}
+
+// The density enqueued; its completion puts the member on.
+void MemberStageNodes::density_body(const MemberFlow& in, DeviceStep::gateway_type& gateway) {
+  run_async(in, gateway, kMemberDensity, [this](MemberFlow& f, const ocl::Context& ctx, Done done) {
+    MemberDraft& d = *f.draft;
+    d.density = enqueue_gaussian_density(d.m.atoms, d.lattice, cache_.recipe().options->density, ctx);
+    d.t_enqueued = now_ms();
+    const std::string device = ctx.device().name;
+    completion_.when_complete(d.density->done, [f, device, done](cl_int status) {
+      MemberFlow g = f;
+      if (status == CL_COMPLETE)
+        g.draft->m.t_vol += now_ms() - g.draft->t_enqueued;
+      else
+        g.error = std::make_exception_ptr(
+            std::runtime_error("the density on " + device + " failed: " + ocl::error_name(status)));
+      done(g);
+    });
+  });
+}
+
+MemberFlow MemberStageNodes::surface_body(MemberFlow f) {
+  if (!f.ok()) return f;
+  const CountBlockingWaits counting(*waits_[kMemberSurface]);
+  const MemberSpan span{trace_, "member_surface", f};
+  try {
+    member_surface(*f.draft, *cache_.recipe().options);
+  } catch (...) {
+    f.error = std::current_exception();
+  }
+  return f;
+}
+
+// The regularisation's iterations, driven from the completion thread round trip by round trip.
+void MemberStageNodes::regularise_body(const MemberFlow& in, DeviceStep::gateway_type& gateway) {
+  if (in.ok() && !in.draft->regularisation.iterate) {  // nothing to iterate
+    gateway.try_put(in);
+    return;
+  }
+  run_async(in, gateway, kMemberRegularise, [this](MemberFlow& f, const ocl::Context& ctx, Done done) {
+    MemberDraft& d = *f.draft;
+    RegularisationPlan& r = d.regularisation;
+    auto walk = std::make_shared<ocl::RegularisationWalk>(ctx, r.pos4, r.start, r.nb, r.packed_lattice(), r.params);
+    d.t_enqueued = now_ms();
+    const cl_event first = walk->start();
+    drive_walk(completion_, walk, first, [f, walk, done](std::exception_ptr error) {
+      MemberFlow g = f;
+      if (error) {
+        g.error = error;
+      } else {
+        g.draft->regularised = walk->run();
+        g.draft->m.t_mesh += now_ms() - g.draft->t_enqueued;
+      }
+      done(g);
+    }, "the regularisation on " + ctx.device().name);
+  });
+}
+
+MemberMessage MemberStageNodes::finish_body(const MemberFlow& f) {
+  MemberMessage m;
+  m.member = f.member;
+  m.error = f.error;
+  if (!f.ok()) return m;
+  const CountBlockingWaits counting(*waits_[kMemberFinish]);
+  const MemberSpan span{trace_, "member_finish", f};
+  try {
+    MemberProducts products = member_finish(*f.draft);
+    const MemberRecipe& recipe = cache_.recipe();
+    if (recipe.finish) recipe.finish(f.member, products);
+    m.products = std::make_shared<const MemberProducts>(std::move(products));
   } catch (...) {
     m.error = std::current_exception();
   }
@@ -126,13 +309,6 @@ const std::vector<StageInfo>& PairStageNodes::stages() {
 }
 
 namespace {
-
-
-// Counts this thread's blocking OpenCL calls into a stage's counter while it lives.
-struct CountBlockingWaits {
-  explicit CountBlockingWaits(std::atomic<std::size_t>& c) { ocl::count_blocking_waits_into(&c); }
-  ~CountBlockingWaits() { ocl::count_blocking_waits_into(nullptr); }
-};
 
 using Step = std::function<void(PairFlow&, const ocl::Context*)>;
 
@@ -195,32 +371,6 @@ std::vector<Step> pair_steps(std::shared_ptr<const PairOptions> o, bool member_t
   };
 }
 
-// Drives a walk from the completion thread: each completed launch either enqueues the next
-// one or, once the end state is on the host, calls done there (with the error, if any).
-using WalkDone = std::function<void(std::exception_ptr)>;
-void drive_walk(CompletionThread& completion, std::shared_ptr<ocl::MapWalk> walk, cl_event e, const WalkDone& done,
-                const std::string& device) {
-  if (!e) {
-    done(nullptr);
-    return;
-  }
-  completion.when_complete(e, [&completion, walk, done, device](cl_int status) {
-    if (status != CL_COMPLETE) {
-      done(std::make_exception_ptr(std::runtime_error("the mapping walk on " + device + " failed: " +
-                                                      ocl::error_name(status))));
-      return;
-    }
-    cl_event next = nullptr;
-    try {
-      next = walk->advance();
-    } catch (...) {
-      done(std::current_exception());
-      return;
-    }
-    drive_walk(completion, walk, next, done, device);
-  });
-}
-
 // Starts the walk of start on reach's walkway; then(paths) runs on the completion thread.
 void start_walk(CompletionThread& completion, const ocl::Context& ctx, const ocl::Buffer& walkway,
                 std::shared_ptr<const std::vector<Vec3>> start, const PairField& f, const ScalarField& reach,
@@ -235,7 +385,7 @@ void start_walk(CompletionThread& completion, const ocl::Context& ctx, const ocl
     } catch (...) {
       fail(std::current_exception());
     }
-  }, ctx.device().name);
+  }, "the mapping walk on " + ctx.device().name);
 }
 
 constexpr std::size_t kAlign = 0, kLattice = 1, kGvf = 2, kMap = 3, kRefine = 4, kMeasure = 5;  // in stages()

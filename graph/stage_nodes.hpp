@@ -5,8 +5,11 @@
 //   MemberStageNodes: PairFlow (task only) → member_cache (serial; owns the member products:
 //     asks member_products for a member nobody has computed yet and keeps the pair waiting,
 //     without a thread, until both members are there) → PairFlow (source, target set).
-//     member_products (unlimited, device): structure → density → surface → potential, one
-//     member per message (prepare_member).
+//     The member chain (graph/member_chain.hpp), one member per message, every node unlimited:
+//     member_input (host: potential, atoms, lattice) → member_density (device) →
+//     member_surface (host: marching tetrahedra) → member_regularise (device: the iterations,
+//     five at a time, the frozen count read back without blocking) → member_finish (host) →
+//     member_cache. The device stages are async_nodes completed by the completion thread.
 //   PairStageNodes: PairFlow → align → lattice → (a free device slot) → gvf → map → refine →
 //     measure → PairFlow (result set; the intermediate products released). gvf, map and the
 //     refine walks are async_nodes: a body enqueues its commands, flushes and returns; the
@@ -46,25 +49,48 @@ struct StageInfo {
 class MemberStageNodes {
 public:
   MemberStageNodes(tbb::flow::graph& g, MemberCache& cache, ContextPool& pool);
+  ~MemberStageNodes();  // lets g finish what its device stages started
   tbb::flow::receiver<PairFlow>& input();
   tbb::flow::sender<PairFlow>& output();
-  static const std::vector<StageInfo>& stages();  // member_cache, member_products
+  // member_cache, then the member chain in order: member_input … member_finish.
+  static const std::vector<StageInfo>& stages();
   void set_trace(Trace* trace) { trace_ = trace; }  // nullptr: no trace (before the graph runs)
+  // Test hook, as PairStageNodes::blocking_waits: 0 in every member stage.
+  std::size_t blocking_waits(const std::string& stage) const;
 
 private:
   using Indexed = tbb::flow::indexer_node<PairFlow, MemberMessage>;
   using CacheNode = tbb::flow::multifunction_node<Indexed::output_type, std::tuple<MemberRequest, PairFlow>>;
+  using Step = tbb::flow::function_node<MemberFlow, MemberFlow>;
+  using DeviceStep = tbb::flow::async_node<MemberFlow, MemberFlow>;
   void on_input(const Indexed::output_type& in, CacheNode::output_ports_type& ports);
   void resolve(PairFlow p, CacheNode::output_ports_type& ports);
-  MemberMessage compute(const MemberRequest& r);
+  MemberFlow input_body(const MemberRequest& r);
+  MemberFlow surface_body(MemberFlow f);
+  MemberMessage finish_body(const MemberFlow& f);
+  void density_body(const MemberFlow& in, DeviceStep::gateway_type& gateway);
+  void regularise_body(const MemberFlow& in, DeviceStep::gateway_type& gateway);
+  // Leases a queue of the pool's device, calls start(flow, queue, done) and puts the member
+  // on through the gateway once done(flow) is called from the completion thread
+  // (reserve_wait/release_wait around it); an exception becomes the member's error.
+  using Done = std::function<void(MemberFlow)>;
+  using Start = std::function<void(MemberFlow&, const ocl::Context&, Done)>;
+  void run_async(const MemberFlow& in, DeviceStep::gateway_type& gateway, std::size_t stage, const Start& start);
 
+  tbb::flow::graph& graph_;
   MemberCache& cache_;
   ContextPool& pool_;
   Trace* trace_ = nullptr;
+  std::vector<std::unique_ptr<std::atomic<std::size_t>>> waits_;  // per stage
   std::vector<std::vector<PairFlow>> waiting_;  // per member: pairs waiting for it (cache node only)
   Indexed indexer_;
   CacheNode cache_node_;
-  tbb::flow::function_node<MemberRequest, MemberMessage> products_;
+  tbb::flow::function_node<MemberRequest, MemberFlow> input_;
+  DeviceStep density_;
+  Step surface_;
+  DeviceStep regularise_;
+  tbb::flow::function_node<MemberFlow, MemberMessage> finish_;
+  CompletionThread completion_;  // last: joined before the nodes go
 };
 
 // A device's record in placement. A pair that fails in a device stage is moved to a device it

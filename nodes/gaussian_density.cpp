@@ -5,12 +5,20 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "nodes/error.hpp"
 #include "nodes/vdb_density.hpp"
+#include "opencl/blocking_waits.hpp"
 #include "opencl/context.hpp"
+#include "opencl/error.hpp"
 
 namespace surfdiff {
+
+// The density kernel's buffers, made with copies of the bins (no blocking write).
+struct DensityPending::Commands {
+  ocl::Buffer rho, atoms, start, list;
+};
 
 void DensityOptions::validate() const {
   auto positive = [](float v, const char* opt) {
@@ -181,44 +189,45 @@ void gather_serial(const AtomBricks& b, const Lattice& l, float half_cut2, std::
       }
 }
 
-void gather_opencl(const AtomBricks& b, const Lattice& l, float half_cut2, std::vector<float>& rho,
-                   const ocl::Context& ctx) {
-  ocl::Buffer d_rho = ctx.buffer(rho.size() * sizeof(float), CL_MEM_WRITE_ONLY);
-  ocl::Buffer d_atoms = ctx.upload(b.atoms, CL_MEM_READ_ONLY);
-  ocl::Buffer d_start = ctx.upload(b.start, CL_MEM_READ_ONLY);
-  ocl::Buffer d_list = ctx.upload(b.list, CL_MEM_READ_ONLY);
+// Enqueues the gather into rho (read back without blocking); returns the read's event.
+cl_event enqueue_gather(const AtomBricks& b, const Lattice& l, float half_cut2, std::vector<float>& rho,
+                        const ocl::Context& ctx, DensityPending::Commands& c) {
+  auto copy = [&ctx](const auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    const T none{};  // an empty list still gets a buffer
+    return v.empty() ? ctx.copy_of(&none, sizeof none, CL_MEM_READ_ONLY)
+                     : ctx.copy_of(v.data(), v.size() * sizeof(T), CL_MEM_READ_ONLY);
+  };
+  c.rho = ctx.buffer(rho.size() * sizeof(float), CL_MEM_WRITE_ONLY);
+  c.atoms = copy(b.atoms), c.start = copy(b.start), c.list = copy(b.list);
   ocl::Kernel k = ctx.kernel("gaussian_density.cl", "gaussian_density");
   const cl_float4 origin = {{l.origin.x, l.origin.y, l.origin.z, 0.0f}};
-  k.args(d_rho, cl_int(l.nx), cl_int(l.ny), cl_int(l.nz), origin, cl_float(l.spacing), d_atoms,
-         d_start, d_list, cl_int(b.bnx), cl_int(b.bny), cl_float(half_cut2));
+  k.args(c.rho, cl_int(l.nx), cl_int(l.ny), cl_int(l.nz), origin, cl_float(l.spacing), c.atoms,
+         c.start, c.list, cl_int(b.bnx), cl_int(b.bny), cl_float(half_cut2));
   // One work-item per row of 16 nodes; a work-group is one brick.
   const std::size_t n[3] = {std::size_t(b.bnx), std::size_t(l.ny), std::size_t(l.nz)};
   const std::size_t local[3] = {1, std::size_t(kBrick[1]), std::size_t(kBrick[2])};
   ctx.launch3d(k, n, local);
-  ctx.download(d_rho, rho);
+  cl_event e = nullptr;
+  ocl::check(clEnqueueReadBuffer(ctx.queue(), c.rho.get(), CL_FALSE, 0, rho.size() * sizeof(float), rho.data(), 0,
+                                 nullptr, &e),
+             "clEnqueueReadBuffer(density)");
+  ocl::check(clFlush(ctx.queue()), "clFlush");
+  return e;
 }
 
-}  // namespace
-
-Density gaussian_density(const std::vector<DensityAtom>& atoms, const Lattice& lattice,
-                         const DensityOptions& o, const ocl::Context* ctx) {
+void check_budget(const Lattice& lattice, const DensityOptions& o) {
   o.validate();
   if (lattice.voxels() > o.max_voxels)
     throw InputError("--max-voxels", "the lattice has " + std::to_string(lattice.voxels()) + " voxels (about " +
                                          std::to_string(lattice.voxels() * 4 / 1000000) +
                                          " MB per float field), more than the budget of " +
                                          std::to_string(o.max_voxels) + "; raise --max-voxels");
-  Density d;
-  d.field.lattice = lattice;
-  d.field.values.assign(lattice.voxels(), 0.0f);
-  const AtomBricks bins = brick_atoms(atoms, lattice, o.cutoff_sigma);
-  const float half_cut2 = 0.5f * o.cutoff_sigma * o.cutoff_sigma;
-  if (ctx)
-    gather_opencl(bins, lattice, half_cut2, d.field.values, *ctx);
-  else
-    gather_serial(bins, lattice, half_cut2, d.field.values);
+}
 
-  // The sparse OpenVDB copy: zero (beyond every cut-off) is the background.
+// The sparse OpenVDB copy of the dense values: zero (beyond every cut-off) is the background.
+void add_vdb(Density& d) {
+  const Lattice& lattice = d.field.lattice;
   openvdb::initialize();
   auto vdb = std::make_shared<VdbDensity>();
   vdb->grid = openvdb::FloatGrid::create(0.0f);
@@ -234,6 +243,51 @@ Density gaussian_density(const std::vector<DensityAtom>& atoms, const Lattice& l
   openvdb::tools::copyFromDense(dense, *vdb->grid, 0.0f);
   d.vdb_active_voxels = vdb->grid->activeVoxelCount();
   d.vdb = std::move(vdb);
+}
+
+}  // namespace
+
+DensityPending::DensityPending() = default;
+DensityPending::~DensityPending() {
+  if (done) clReleaseEvent(done);
+}
+
+std::unique_ptr<DensityPending> enqueue_gaussian_density(const std::vector<DensityAtom>& atoms,
+                                                         const Lattice& lattice, const DensityOptions& o,
+                                                         const ocl::Context& ctx) {
+  check_budget(lattice, o);
+  auto p = std::make_unique<DensityPending>();
+  p->density.field.lattice = lattice;
+  p->density.field.values.assign(lattice.voxels(), 0.0f);
+  p->commands = std::make_unique<DensityPending::Commands>();
+  const AtomBricks bins = brick_atoms(atoms, lattice, o.cutoff_sigma);
+  p->done = enqueue_gather(bins, lattice, 0.5f * o.cutoff_sigma * o.cutoff_sigma, p->density.field.values, ctx,
+                           *p->commands);
+  return p;
+}
+
+Density finish_gaussian_density(DensityPending& pending) {
+  pending.commands.reset();
+  Density d = std::move(pending.density);
+  add_vdb(d);
+  return d;
+}
+
+Density gaussian_density(const std::vector<DensityAtom>& atoms, const Lattice& lattice,
+                         const DensityOptions& o, const ocl::Context* ctx) {
+  if (ctx) {
+    std::unique_ptr<DensityPending> p = enqueue_gaussian_density(atoms, lattice, o, *ctx);
+    ocl::note_blocking_wait();
+    ocl::check(clWaitForEvents(1, &p->done), "clWaitForEvents(density)");
+    return finish_gaussian_density(*p);
+  }
+  check_budget(lattice, o);
+  Density d;
+  d.field.lattice = lattice;
+  d.field.values.assign(lattice.voxels(), 0.0f);
+  gather_serial(brick_atoms(atoms, lattice, o.cutoff_sigma), lattice, 0.5f * o.cutoff_sigma * o.cutoff_sigma,
+                d.field.values);
+  add_vdb(d);
   return d;
 }
 

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <CL/cl.h>
+
 #include "nodes/lattice.hpp"
 #include "nodes/structure.hpp"
 
@@ -55,6 +57,23 @@ struct Density {
 // OpenCL kernel, without it in plain serial C++ (the reference).
 Density gaussian_density(const std::vector<DensityAtom>& atoms, const Lattice& lattice,
                          const DensityOptions& o, const ocl::Context* ctx);
+
+// gaussian_density on ctx's device, enqueued and flushed, not waited for: for a device stage
+// that returns at once (graph/). Once done has completed, finish_gaussian_density gives the
+// Density gaussian_density returns, bit for bit. ctx must outlive done.
+struct DensityPending {
+  DensityPending();
+  ~DensityPending();
+  Density density;  // lattice set; values filled when done completes
+  cl_event done = nullptr;
+  struct Commands;  // the device buffers
+  std::unique_ptr<Commands> commands;
+};
+// Throws InputError as gaussian_density does (before anything is enqueued).
+std::unique_ptr<DensityPending> enqueue_gaussian_density(const std::vector<DensityAtom>& atoms,
+                                                         const Lattice& lattice, const DensityOptions& o,
+                                                         const ocl::Context& ctx);
+Density finish_gaussian_density(DensityPending& pending);
 
 // Writes the density's OpenVDB grid (named "density") to a .vdb file.
 void write_vdb(const Density& d, const std::string& path);

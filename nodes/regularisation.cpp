@@ -127,6 +127,22 @@ int regularise_serial(std::vector<Vec3>& pos, const std::vector<int>& start,
   return it;
 }
 
+
+// The report's distance after, and normals that follow the moved vertices.
+RegularisationReport finish_report(Mesh& mesh, const Lattice& l, const std::vector<float>& packed, float iso,
+                                   RegularisationReport r) {
+  for (const Vec3& p : mesh.positions) r.max_distance = std::max(r.max_distance, first_order_distance(packed, l, p, iso));
+  mesh.normals.resize(mesh.positions.size());
+  const std::vector<Vec3> face_based = vertex_normals(mesh);
+  for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
+    float s[4];
+    sample_packed(packed, l, mesh.positions[v], s);
+    const Vec3 g(s[1], s[2], s[3]);
+    mesh.normals[v] = norm(g) > 1e-12f ? -normalized(g) : face_based[v];
+  }
+  return r;
+}
+
 }  // namespace
 
 float max_level_set_distance(const Mesh& mesh, const ScalarField& density, float iso) {
@@ -137,53 +153,54 @@ float max_level_set_distance(const Mesh& mesh, const ScalarField& density, float
   return worst;
 }
 
-RegularisationReport regularise(Mesh& mesh, const ScalarField& density,
-                                const RegularisationOptions& o, const ocl::Context* ctx) {
+RegularisationPlan plan_regularisation(const Mesh& mesh, const ScalarField& density,
+                                       const RegularisationOptions& o) {
   o.validate();
-  RegularisationReport r;
-  const std::vector<float> packed = density.packed_with_gradient();
+  RegularisationPlan plan;
+  plan.options = o;
+  plan.packed = density.packed_with_gradient();
   const Lattice& l = density.lattice;
   for (const Vec3& p : mesh.positions)
-    r.max_distance_before = std::max(r.max_distance_before, first_order_distance(packed, l, p, o.iso));
-  if (o.iterations > 0 && !mesh.positions.empty()) {
-    std::vector<int> start, nb;
-    vertex_adjacency(mesh, start, nb);
-    if (ctx) {
-      std::vector<float> pos4(4 * mesh.positions.size(), 0.0f);
-      for (std::size_t v = 0; v < mesh.positions.size(); ++v)
-        for (int a = 0; a < 3; ++a) pos4[4 * v + std::size_t(a)] = mesh.positions[v][a];
-      ocl::PackedLattice pl;
-      pl.values = &packed;
-      for (int a = 0; a < 3; ++a) pl.origin[a] = l.origin[a];
-      pl.spacing = l.spacing;
-      pl.nx = l.nx; pl.ny = l.ny; pl.nz = l.nz;
-      const ocl::RegularisationParams params{o.tension, o.rigidity, o.force_scale,
-                                             o.external_weight, o.iso,
-                                             o.freeze_displacement * l.spacing,
-                                             o.initial_step * l.spacing, o.iterations,
-                                             o.projection_steps, 0.25f * l.spacing,
-                                             kProjectionStop * l.spacing};
-      const ocl::RegularisationRun run = ocl::regularise(*ctx, pos4, start, nb, pl, params);
-      r.iterations = run.iterations;
-      r.frozen = run.frozen;
-      for (std::size_t v = 0; v < mesh.positions.size(); ++v)
-        mesh.positions[v] = Vec3(pos4[4 * v], pos4[4 * v + 1], pos4[4 * v + 2]);
-    } else {
-      r.iterations = regularise_serial(mesh.positions, start, nb, packed, l, o, r.frozen);
-    }
+    plan.report.max_distance_before =
+        std::max(plan.report.max_distance_before, first_order_distance(plan.packed, l, p, o.iso));
+  plan.iterate = o.iterations > 0 && !mesh.positions.empty();
+  if (!plan.iterate) return plan;
+  vertex_adjacency(mesh, plan.start, plan.nb);
+  plan.pos4.assign(4 * mesh.positions.size(), 0.0f);
+  for (std::size_t v = 0; v < mesh.positions.size(); ++v)
+    for (int a = 0; a < 3; ++a) plan.pos4[4 * v + std::size_t(a)] = mesh.positions[v][a];
+  for (int a = 0; a < 3; ++a) plan.lattice.origin[a] = l.origin[a];
+  plan.lattice.spacing = l.spacing;
+  plan.lattice.nx = l.nx, plan.lattice.ny = l.ny, plan.lattice.nz = l.nz;
+  plan.params = ocl::RegularisationParams{o.tension, o.rigidity, o.force_scale, o.external_weight, o.iso,
+                                          o.freeze_displacement * l.spacing, o.initial_step * l.spacing,
+                                          o.iterations, o.projection_steps, 0.25f * l.spacing,
+                                          kProjectionStop * l.spacing};
+  return plan;
+}
+
+RegularisationReport finish_regularisation(Mesh& mesh, const ScalarField& density, RegularisationPlan& plan,
+                                           const ocl::RegularisationRun& run) {
+  RegularisationReport r = plan.report;
+  if (plan.iterate) {
+    r.iterations = run.iterations;
+    r.frozen = run.frozen;
+    for (std::size_t v = 0; v < mesh.positions.size(); ++v)
+      mesh.positions[v] = Vec3(plan.pos4[4 * v], plan.pos4[4 * v + 1], plan.pos4[4 * v + 2]);
   }
-  for (const Vec3& p : mesh.positions)
-    r.max_distance = std::max(r.max_distance, first_order_distance(packed, l, p, o.iso));
-  // Normals follow the moved vertices.
-  mesh.normals.resize(mesh.positions.size());
-  const std::vector<Vec3> face_based = vertex_normals(mesh);
-  for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
-    float s[4];
-    sample_packed(packed, l, mesh.positions[v], s);
-    const Vec3 g(s[1], s[2], s[3]);
-    mesh.normals[v] = norm(g) > 1e-12f ? -normalized(g) : face_based[v];
-  }
-  return r;
+  return finish_report(mesh, density.lattice, plan.packed, plan.options.iso, r);
+}
+
+RegularisationReport regularise(Mesh& mesh, const ScalarField& density,
+                                const RegularisationOptions& o, const ocl::Context* ctx) {
+  RegularisationPlan plan = plan_regularisation(mesh, density, o);
+  if (!plan.iterate) return finish_regularisation(mesh, density, plan, {});
+  if (ctx)
+    return finish_regularisation(mesh, density, plan,
+                                 ocl::regularise(*ctx, plan.pos4, plan.start, plan.nb, plan.packed_lattice(), plan.params));
+  RegularisationReport r = plan.report;
+  r.iterations = regularise_serial(mesh.positions, plan.start, plan.nb, plan.packed, density.lattice, o, r.frozen);
+  return finish_report(mesh, density.lattice, plan.packed, o.iso, r);
 }
 
 }  // namespace surfdiff

@@ -5,11 +5,9 @@
 
 #include "nodes/lattice.hpp"
 #include "nodes/mesh.hpp"
+#include "opencl/regularisation.hpp"
 
 namespace surfdiff {
-namespace ocl {
-class Context;
-}
 
 struct RegularisationOptions {
   int iterations = 10;            // cap (paper: about 10 iterations to converge); 0 = off
@@ -39,6 +37,29 @@ struct RegularisationReport {
 // on the level set (the steps are at most Δ/2 long). With ctx the iterations run as OpenCL kernels, else in serial C++.
 RegularisationReport regularise(Mesh& mesh, const ScalarField& density,
                                 const RegularisationOptions& o, const ocl::Context* ctx);
+
+// regularise in three parts, for a caller that runs the device iterations itself without
+// waiting (graph/, with ocl::RegularisationWalk on pos4): plan, the iterations on pos4 when
+// iterate, then finish, which moves the mesh's vertices, measures and sets the normals. The same
+// mesh as regularise with a device, bit for bit.
+struct RegularisationPlan {
+  RegularisationOptions options;
+  RegularisationReport report;       // max_distance_before set
+  std::vector<float> packed;         // (ρ, ∇ρ) of the density, 4 floats a node
+  bool iterate = false;              // iterations to run (o.iterations > 0, a non-empty mesh)
+  std::vector<int> start, nb;        // vertex adjacency (CSR)
+  std::vector<float> pos4;           // x, y, z, 0 a vertex: the iterations' input and output
+  ocl::PackedLattice lattice;        // values unset: see packed_lattice()
+  ocl::RegularisationParams params{};
+  ocl::PackedLattice packed_lattice() const {  // the lattice as the kernels see it (this plan's packed)
+    ocl::PackedLattice l = lattice;
+    l.values = &packed;
+    return l;
+  }
+};
+RegularisationPlan plan_regularisation(const Mesh& mesh, const ScalarField& density, const RegularisationOptions& o);
+RegularisationReport finish_regularisation(Mesh& mesh, const ScalarField& density, RegularisationPlan& plan,
+                                           const ocl::RegularisationRun& run);
 
 // Max first-order distance of the mesh's vertices from the level set ρ = iso, Å.
 float max_level_set_distance(const Mesh& mesh, const ScalarField& density, float iso);

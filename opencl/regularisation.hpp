@@ -32,4 +32,41 @@ RegularisationRun regularise(const Context& ctx, std::vector<float>& positions,
                              const std::vector<int>& nb_start, const std::vector<int>& nb,
                              const PackedLattice& density, const RegularisationParams& p);
 
+// regularise one round trip at a time, for callers that do not wait: start() and each
+// advance() enqueue their commands (the iterations up to the next frozen count, every fifth
+// iteration and the last, then the count's read; at the end the projection and the positions'
+// read), flush, and return the event to wait for before the next advance(). advance() returns
+// nullptr once the positions are back in `positions`; run() then gives the counts. The
+// commands are regularise's, so the positions are the same bit for bit. The buffers copy the
+// inputs when made (no blocking write): only positions, ctx and this object must outlive the
+// last event; one thread at a time may call it.
+class RegularisationWalk {
+public:
+  RegularisationWalk(const Context& ctx, std::vector<float>& positions, const std::vector<int>& nb_start,
+                     const std::vector<int>& nb, const PackedLattice& density, const RegularisationParams& p);
+  ~RegularisationWalk();
+  RegularisationWalk(const RegularisationWalk&) = delete;
+  RegularisationWalk& operator=(const RegularisationWalk&) = delete;
+  cl_event start();
+  cl_event advance();
+  RegularisationRun run() const { return run_; }
+
+private:
+  cl_event iterate();
+  cl_event project_and_read();
+  cl_event flushed_read(const Buffer& from, void* to, std::size_t bytes);
+
+  const Context& ctx_;
+  std::vector<float>& positions_;
+  PackedLattice density_;
+  RegularisationParams p_;
+  int n_ = 0, cur_ = 0;
+  Buffer pos_[2], lap_, start_, nb_, lattice_, step_, side_, frozen_;
+  Kernel umbrella_, step_kernel_;
+  std::vector<int> frozen_host_;
+  RegularisationRun run_;
+  enum class Phase { Idle, Iterating, Reading, Done } phase_ = Phase::Idle;
+  cl_event event_ = nullptr;
+};
+
 }  // namespace surfdiff::ocl

@@ -327,7 +327,9 @@ TEST(Ensemble, DotDrawsEveryStageWithItsConcurrencyAndWhereItRuns) {
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const std::string dot = test::read_file(dir + "/graph.dot");
   const std::map<std::string, std::string> place = {
-      {"member_cache", "host"}, {"member_products", "device: "}, {"align", "host"}, {"lattice", "host"},
+      {"member_cache", "host"}, {"member_input", "host"}, {"member_density", "device: "},
+      {"member_surface", "host"}, {"member_regularise", "device: "}, {"member_finish", "host"},
+      {"align", "host"}, {"lattice", "host"},
       {"gvf", "device: "},      {"map", "device: "},             {"refine", "device: "}, {"measure", "host"}};
   for (const auto& [stage, where] : place) {
     std::string line;
@@ -339,7 +341,10 @@ TEST(Ensemble, DotDrawsEveryStageWithItsConcurrencyAndWhereItRuns) {
   }
   EXPECT_NE(dot.find("member_cache -> self_pairs -> align -> lattice -> gvf -> map -> refine -> measure -> record"), std::string::npos)
       << dot;
-  EXPECT_NE(dot.find("member_products -> member_cache"), std::string::npos) << dot;
+  EXPECT_NE(dot.find("member_input -> member_density -> member_surface -> member_regularise -> member_finish"),
+            std::string::npos)
+      << dot;
+  EXPECT_NE(dot.find("member_finish -> member_cache"), std::string::npos) << dot;
   EXPECT_NE(dot.find("self_pairs -> record"), std::string::npos) << dot;
 }
 
@@ -511,20 +516,23 @@ TEST(Ensemble, TraceHasASpanForEveryStageOfEveryPair) {
   EXPECT_NE(r.out.find("trace written to " + dir + "/trace.json"), std::string::npos) << r.out;
   const nlohmann::json t = nlohmann::json::parse(test::read_file(dir + "/trace.json"));
   std::map<std::string, std::set<std::string>> stages_of_pair;  // "s_t" -> stages
-  std::set<std::string> members;
+  std::map<std::string, std::set<std::string>> member_stages;  // "member 0" -> stages
   std::set<int> device_tracks;
   for (const auto& e : t.at("traceEvents")) {
     if (e.at("ph") != "X") continue;
     EXPECT_GE(e.at("dur").get<double>(), 0.0);
     const std::string pair = e.at("args").at("pair"), name = e.at("name");
     if (e.at("pid") == 2) device_tracks.insert(e.at("tid").get<int>());
-    if (name == "member_products") members.insert(pair);
+    if (name.rfind("member_", 0) == 0) member_stages[pair.substr(0, pair.find(' ', 7))].insert(name);
     else stages_of_pair[pair.substr(0, pair.find(' '))].insert(name);
     if (name == "align") {
       EXPECT_NE(pair.find(" -> "), std::string::npos) << "the members' labels: " << pair;
     }
   }
-  EXPECT_EQ(members.size(), 3u);
+  ASSERT_EQ(member_stages.size(), 3u);
+  for (const auto& [member, stages] : member_stages)
+    for (const char* s : {"member_input", "member_density", "member_surface", "member_regularise", "member_finish"})
+      EXPECT_TRUE(stages.count(s)) << member << " " << s;
   ASSERT_EQ(stages_of_pair.size(), 6u) << "the 6 off-diagonal pairs (a member against itself runs no stage)";
   for (const auto& [pair, stages] : stages_of_pair)
     for (const char* s : {"align", "lattice", "gvf", "map", "refine", "measure"}) EXPECT_TRUE(stages.count(s)) << pair << " " << s;

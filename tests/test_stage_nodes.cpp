@@ -49,8 +49,9 @@ struct Sink {
         }) {}
 };
 
-bool same_bytes(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
+template <class T>
+bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
 }
 
 }  // namespace
@@ -101,13 +102,14 @@ TEST(StageNodes, MemberStagesComputeEachMemberOnceAndPassItsErrorToItsPairs) {
   const PairOptions o = fast_options();
   std::vector<Structure> members = {member("1ard"), member("1znf"), member("5znf")};
   std::vector<int> calls(members.size(), 0);
-  MemberCache cache(members.size(),
-                    [&](std::size_t i, const ocl::Context* c) {
-                      ++calls[i];  // member_products may run members at once, each at most once
-                      if (i == 2) throw std::runtime_error("member 2 refuses");
-                      return prepare_member(members[i], o, "", c);
-                    },
-                    8);
+  MemberRecipe recipe;
+  recipe.structure = [&](std::size_t i) -> const Structure& {
+    ++calls[i];  // member_input may run members at once, each at most once
+    if (i == 2) throw std::runtime_error("member 2 refuses");
+    return members[i];
+  };
+  recipe.options = std::make_shared<const PairOptions>(o);
+  MemberCache cache(members.size(), recipe, 8);
   tbb::flow::graph g;
   ContextPool pool(ocl::Context::create("auto"));
   MemberStageNodes stages(g, cache, pool);
@@ -129,6 +131,21 @@ TEST(StageNodes, MemberStagesComputeEachMemberOnceAndPassItsErrorToItsPairs) {
     EXPECT_EQ(p.target->structure.label, members[key.second].label);
   }
   EXPECT_EQ(sink.got.at({0, 1}).source, sink.got.at({1, 0}).target) << "one shared copy of member 0";
+  // The stages' products are prepare_member's, bit for bit, and no member stage waited.
+  for (std::size_t i = 0; i < 2; ++i) {
+    const MemberProducts ref = prepare_member(members[i], o, "", pool.base().fork().get());
+    const MemberProducts& got = *sink.got.at({i, i}).source;
+    EXPECT_TRUE(same_bytes(got.density.field.values, ref.density.field.values)) << i;
+    EXPECT_TRUE(same_bytes(got.surface.mesh.positions, ref.surface.mesh.positions)) << i;
+    EXPECT_TRUE(same_bytes(got.surface.mesh.normals, ref.surface.mesh.normals)) << i;
+    EXPECT_EQ(got.regularisation.iterations, ref.regularisation.iterations);
+    EXPECT_EQ(got.regularisation.frozen, ref.regularisation.frozen);
+    EXPECT_GT(got.t_vol, 0.0);
+    EXPECT_GT(got.t_mesh, 0.0);
+  }
+  for (const StageInfo& stage : MemberStageNodes::stages())
+    if (stage.name != "member_cache") EXPECT_EQ(stages.blocking_waits(stage.name), 0u) << stage.name;
+  EXPECT_THROW(stages.blocking_waits("nonsense"), std::invalid_argument);
 }
 
 // No worker waits for a device: gvf, map and the refine walks enqueue and complete through

@@ -1,7 +1,7 @@
 // stream_frames: every frame of a trajectory compared against its first, on every OpenCL device,
 // through surfdiff's stage nodes on a flow graph of our own (docs/framework.md).
 //
-//   frames (ours) ─▶ limiter ─▶ member_cache ⇄ member_products ─▶ align ─▶ … ─▶ measure ─▶ report (ours)
+//   frames (ours) ─▶ limiter ─▶ member_cache ⇄ member chain ─▶ align ─▶ … ─▶ measure ─▶ report (ours)
 //   input_node        │          (surfdiff::MemberStageNodes)      (surfdiff::PairStageNodes,    │
 //                     │                                              gvf/map/refine on device d)  │
 //                     └──────────────────────── decrement ◀──────────────────────────────────────┘
