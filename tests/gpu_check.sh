@@ -33,5 +33,19 @@ grep -q "libnvidia-opencl.so.1" "$work/out_driver_only/icd/nvidia.icd"
 grep -q "no OpenCL platform found" "$work/out_driver_only/devices.txt"
 expect_no_gpu "$work/out_pocl" GPU_CHECK_VENDORS=/etc/OpenCL/vendors
 grep -q " cpu " "$work/out_pocl/devices.txt"  # the packed binaries ran on a real OpenCL device
-echo "gpu-check: pack and no-GPU report OK"
 rm -rf "$work/pack"  # 250 MB of libraries: not kept between runs
+
+# The archive the device tool carries: unpacked elsewhere, its check runs the same way (xz's
+# fastest preset here: the test is about what the archive holds, not its size).
+GPU_CHECK_XZ=0 "$source/scripts/gpu-check" --archive "$work/pack.tar.xz" "$build" | tee "$work/archive.log"
+grep -q "archived the pack into $work/pack.tar.xz" "$work/archive.log"
+mkdir -p "$work/unpacked" && tar -xJf "$work/pack.tar.xz" -C "$work/unpacked"
+expect_no_gpu_in() {
+  local rc=0
+  env GPU_CHECK_REPEATS=1 "$work/unpacked/gpu-pack/gpu-check" "$work/out_archive" >"$work/out_archive.log" 2>&1 || rc=$?
+  cat "$work/out_archive.log"
+  [[ $rc -eq 2 ]] && grep -q "gpu-check: no OpenCL GPU found" "$work/out_archive.log"
+}
+expect_no_gpu_in || { echo "the archived pack did not run"; exit 1; }
+rm -rf "$work/unpacked" "$work/pack.tar.xz"
+echo "gpu-check: pack, archive and no-GPU report OK"
