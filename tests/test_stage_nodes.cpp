@@ -144,7 +144,9 @@ TEST(StageNodes, MemberStagesComputeEachMemberOnceAndPassItsErrorToItsPairs) {
     EXPECT_GT(got.t_mesh, 0.0);
   }
   for (const StageInfo& stage : MemberStageNodes::stages())
-    if (stage.name != "member_cache") EXPECT_EQ(stages.blocking_waits(stage.name), 0u) << stage.name;
+    if (stage.name != "member_cache") {
+      EXPECT_EQ(stages.blocking_waits(stage.name), 0u) << stage.name;
+    }
   EXPECT_THROW(stages.blocking_waits("nonsense"), std::invalid_argument);
 }
 
