@@ -9,10 +9,12 @@
 
 #include "apps/commands.hpp"
 #include "apps/options.hpp"
+#include "graph/heap_reuse.hpp"
 #include "nodes/error.hpp"
 #include "opencl/error.hpp"
 
 int main(int argc, char** argv) {
+  surfdiff::keep_freed_blocks_for_reuse();  // before any thread: freed lattices reused, not faulted in again
   CLI::App app{"surfdiff: compare the molecular surfaces of protein ensembles"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "surfdiff 0.1.0");

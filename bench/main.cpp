@@ -22,6 +22,7 @@
 #include "bench/gvf_throughput.hpp"
 #include "bench/pair_table.hpp"
 #include "graph/ensemble.hpp"
+#include "graph/heap_reuse.hpp"
 #include "opencl/context.hpp"
 
 using namespace surfdiff;
@@ -103,6 +104,7 @@ double growth_exponent(const std::vector<PairTableRow>& rows, const std::string&
 }  // namespace
 
 int main(int argc, char** argv) {
+  keep_freed_blocks_for_reuse();  // as the surfdiff command does
   const Args a = parse(argc, argv);
   std::shared_ptr<ocl::Context> ctx = ocl::Context::create(a.device);
   const std::string tmp = scratch();
