@@ -1,9 +1,14 @@
 #include "opencl/context.hpp"
 
+#include <array>
+#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
+#include <mutex>
+#include <set>
 #include <sstream>
+#include <tuple>
 
 #include "opencl/blocking_waits.hpp"
 #include "opencl/embedded_kernels.hpp"
@@ -206,6 +211,11 @@ Kernel::~Kernel() {
   if (k_) clReleaseKernel(k_);
 }
 
+namespace {
+std::atomic<int> open_pocl_devices{0};  // PoCL devices with a Runtime now (see first_pocl_launch)
+bool is_pocl(const DeviceInfo& d) { return d.platform == "Portable Computing Language"; }
+}  // namespace
+
 class Runtime {
 public:
   explicit Runtime(DeviceInfo d) : device(std::move(d)) {
@@ -214,8 +224,10 @@ public:
         CL_CONTEXT_PLATFORM, reinterpret_cast<cl_context_properties>(device.platform_id), 0};
     context = clCreateContext(props, 1, &device.device_id, nullptr, nullptr, &err);
     check(err, ("clCreateContext(" + device.name + ")").c_str());
+    if (is_pocl(device)) ++open_pocl_devices;
   }
   ~Runtime() {
+    if (is_pocl(device)) --open_pocl_devices;
     for (auto& [key, prog] : programs) clReleaseProgram(prog);
     if (context) clReleaseContext(context);
   }
@@ -356,14 +368,38 @@ void fail_if_injected(const DeviceInfo& d) {
                 CL_OUT_OF_RESOURCES);
 }
 
+// PoCL 3.1 compiles a kernel's work-group function at its first launch for each local size
+// and keeps it in one in-memory cache that all its devices share, keyed by the program's
+// build (the same for two devices of one type). When two devices first launch the same kernel
+// at the same time, both compile it and the cache's reference counts go wrong: the process
+// aborts in pocl_release_dlhandle_cache (Assertion `found->ref_count > 0'), seen in 1 of 14
+// runs of the two-device tests with an empty PoCL cache. So while more than one PoCL device is
+// open, the first launch of each (device, program, kernel, local size) is made alone and
+// waited for: a lock held across it, once per combination (about ten kernels a device).
+std::mutex first_launch_mutex;
+std::set<std::tuple<cl_device_id, cl_program, std::string, std::array<std::size_t, 3>>> launched;  // first_launch_mutex
+
+std::unique_lock<std::mutex> first_pocl_launch(cl_device_id device, cl_kernel k, cl_uint dims, const std::size_t* local) {
+  if (open_pocl_devices.load() < 2) return {};
+  cl_program program = nullptr;
+  char name[256] = {0};
+  if (clGetKernelInfo(k, CL_KERNEL_PROGRAM, sizeof program, &program, nullptr) != CL_SUCCESS ||
+      clGetKernelInfo(k, CL_KERNEL_FUNCTION_NAME, sizeof name - 1, name, nullptr) != CL_SUCCESS)
+    return {};
+  std::array<std::size_t, 3> wg = {0, 0, 0};
+  for (cl_uint a = 0; a < dims && a < 3; ++a) wg[a] = local[a];
+  std::unique_lock<std::mutex> lock(first_launch_mutex);
+  if (!launched.insert({device, program, name, wg}).second) return {};
+  return lock;
+}
+
 }  // namespace
 
 void Context::launch(const Kernel& k, std::size_t n, std::size_t local) const {
   if (n == 0) return;
   fail_if_injected(rt_->device);
   const std::size_t global = (n + local - 1) / local * local;
-  check(clEnqueueNDRangeKernel(queue_, k.get(), 1, nullptr, &global, &local, 0, nullptr, nullptr),
-        "clEnqueueNDRangeKernel");
+  enqueue_kernel(k, 1, &global, &local);
 }
 
 void Context::launch3d(const Kernel& k, const std::size_t n[3], const std::size_t local[3]) const {
@@ -373,8 +409,17 @@ void Context::launch3d(const Kernel& k, const std::size_t n[3], const std::size_
     global[a] = (n[a] + local[a] - 1) / local[a] * local[a];
   }
   fail_if_injected(rt_->device);
-  check(clEnqueueNDRangeKernel(queue_, k.get(), 3, nullptr, global, local, 0, nullptr, nullptr),
-        "clEnqueueNDRangeKernel(3d)");
+  enqueue_kernel(k, 3, global, local);
+}
+
+void Context::enqueue_kernel(const Kernel& k, cl_uint dims, const std::size_t* global, const std::size_t* local) const {
+  const char* what = dims == 1 ? "clEnqueueNDRangeKernel" : "clEnqueueNDRangeKernel(3d)";
+  std::unique_lock<std::mutex> alone = first_pocl_launch(rt_->device.device_id, k.get(), dims, local);
+  check(clEnqueueNDRangeKernel(queue_, k.get(), dims, nullptr, global, local, 0, nullptr, nullptr), what);
+  if (alone.owns_lock()) {
+    note_blocking_wait();
+    check(clFinish(queue_), "clFinish(first launch)");
+  }
 }
 
 double Context::warm_programs() const {

@@ -155,6 +155,7 @@ public:
 
 private:
   Context(std::shared_ptr<Runtime> rt);
+  void enqueue_kernel(const Kernel& k, cl_uint dims, const std::size_t* global, const std::size_t* local) const;
   std::shared_ptr<Runtime> rt_;
   cl_command_queue queue_ = nullptr;
 };

@@ -155,10 +155,9 @@ TEST(Robustness, SigtermDuringEnsembleThenResumeIsIdentical) {
   };
   const std::string whole = base + "/whole";
   ASSERT_EQ(test::run(ensemble(whole, false, false)).exit_code, 0);
-  // Two devices (true) are left out: in a clean-clone CI run the interrupted two-device run
-  // died in PoCL 3.1 (common.c:909 pocl_release_dlhandle_cache: Assertion `found->ref_count > 0')
-  // instead of stopping cleanly; issue 19 keeps it open.
-  for (const bool two_devices : {false}) {
+  // Two devices: the interrupted run died in PoCL 3.1's pocl_release_dlhandle_cache assertion
+  // until the first launch of each kernel on each device was made alone (opencl/context.cpp).
+  for (const bool two_devices : {false, true}) {
     SCOPED_TRACE(two_devices ? "two devices" : "one device");
     const std::string cut = base + (two_devices ? "/cut_two_devices" : "/cut");
 
