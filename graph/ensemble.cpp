@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
@@ -41,6 +42,13 @@ std::vector<PairTask> plan_pairs(std::size_t n, const EnsembleOptions& o) {
         for (std::size_t t = bt; t < std::min(n, bt + b); ++t)
           if (o.pairs == PairSelection::All || s < t) out.push_back({s, t});
   return out;
+}
+
+std::vector<PairTask> issue_order(std::vector<PairTask> pairs, std::size_t sources, std::size_t tile) {
+  sources = std::max<std::size_t>(1, sources), tile = std::max<std::size_t>(1, tile);
+  auto key = [&](const PairTask& p) { return std::make_tuple(p.source / sources, p.target / tile, p.source, p.target); };
+  std::stable_sort(pairs.begin(), pairs.end(), [&](const PairTask& a, const PairTask& b) { return key(a) < key(b); });
+  return pairs;
 }
 
 double estimate_member_mb(const Structure& s, const DensityOptions& o) {
@@ -211,11 +219,11 @@ PairTask EnsembleGraph::next_pair(tbb::flow_control& fc) {
     fc.stop();
     return {};
   }
-  if (next_ >= plan_.pending().size()) {
+  if (next_ >= issue_.size()) {
     fc.stop();
     return {};
   }
-  return plan_.pending()[next_++];
+  return issue_[next_++];
 }
 
 // The journal node's body (serial): the record appended to the journal and to this run's.
@@ -337,6 +345,9 @@ EnsembleSummary EnsembleGraph::run(Interrupter* interrupter) {
   journal_ = std::move(outputs.journal);
   interrupter_ = interrupter;
   plan_ = PairPlan(plan_pairs(members_.size(), options_), options_.owns, journal_.get());
+  // Source blocks as large as the cache holds beside a tile of targets and the pairs in flight.
+  const std::size_t tile = std::max<std::size_t>(1, options_.tile), room = cache_.capacity();
+  issue_ = issue_order(plan_.pending(), room > 2 * tile + max_in_flight_ ? room - tile - max_in_flight_ : tile, tile);
   next_ = 0;
   records_.clear();
 

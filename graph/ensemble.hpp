@@ -51,6 +51,11 @@ struct EnsembleOptions {
 
 // The pairs an ensemble compares, in tile order (members reused while they are cached).
 std::vector<PairTask> plan_pairs(std::size_t members, const EnsembleOptions& o);
+// The same pairs in the order a process issues them: blocks of `sources` source members ×
+// `tile` targets, so that a block's sources stay in a cache of about sources + tile members
+// while every target passes once per block. (Plan order, which numbers the pairs for shards,
+// brings each target back once per `tile` sources.)
+std::vector<PairTask> issue_order(std::vector<PairTask> pairs, std::size_t sources, std::size_t tile);
 
 struct EnsembleSummary {
   std::size_t planned = 0, resumed = 0, computed = 0, failed = 0;
@@ -124,7 +129,8 @@ private:
   MemberCache cache_;
   std::unique_ptr<Journal> journal_;
   PairPlan plan_;         // planned → owned → done → pending, made by run()
-  std::size_t next_ = 0;  // the next of plan_.pending() for the input node
+  std::vector<PairTask> issue_;  // plan_.pending() in the order the input node issues it (issue_order)
+  std::size_t next_ = 0;        // the next of issue_
   Interrupter* interrupter_ = nullptr;
   std::atomic<std::size_t> in_flight_{0}, peak_in_flight_{0};
   std::vector<PairRecord> records_, all_records_;

@@ -42,6 +42,7 @@ public:
   void store(std::size_t i, std::shared_ptr<const MemberProducts> made, std::exception_ptr error);
 
   std::size_t size() const { return slots_.size(); }  // members
+  std::size_t capacity() const { return capacity_; }  // members kept resident at most
   std::size_t computations(std::size_t i) const;  // how often member i was computed
   std::size_t total_computations() const;
   std::size_t resident() const;

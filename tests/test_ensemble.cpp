@@ -541,3 +541,4 @@ TEST(Ensemble, TraceHasASpanForEveryStageOfEveryPair) {
   EXPECT_GT(busy, 0.0);
   EXPECT_LE(busy, 1.0);
 }
+

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <list>
 #include <map>
 #include <set>
 #include <sstream>
@@ -273,4 +274,38 @@ TEST(Shards, AShardCutShortResumesItsOwnJournal) {
   r = with({base + "/bad", "--shard", "3/2"});
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.out.find("--shard"), std::string::npos) << r.out;
+}
+
+// The issue order visits the same pairs as plan order, and a least-recently-used cache
+// computes far fewer members with it. The case of the 101-frame XTC at 1.0 A: a cache of 88,
+// tiles of 8, 3 pairs in flight; this model of MemberCache gives plan order's 1171 member
+// computations, what that run's summary.json counted.
+TEST(Shards, IssueOrderKeepsASourceBlockCachedWhileTargetsPass) {
+  EnsembleOptions o;
+  o.tile = 8;
+  const std::vector<PairTask> plan = plan_pairs(101, o);
+  const std::vector<PairTask> issued = issue_order(plan, 88 - 8 - 3, 8);
+  auto key = [](const PairTask& p) { return p.source * 1000 + p.target; };
+  std::vector<std::size_t> a, b;
+  for (const PairTask& p : plan) a.push_back(key(p));
+  for (const PairTask& p : issued) b.push_back(key(p));
+  std::sort(a.begin(), a.end()), std::sort(b.begin(), b.end());
+  EXPECT_EQ(a, b);
+  auto computations = [](const std::vector<PairTask>& order, std::size_t capacity) {
+    std::list<std::size_t> lru;
+    std::size_t n = 0;
+    for (const PairTask& p : order)
+      for (const std::size_t m : {p.source, p.target}) {
+        auto it = std::find(lru.begin(), lru.end(), m);
+        if (it == lru.end()) ++n;
+        else lru.erase(it);
+        lru.push_front(m);
+        if (lru.size() > capacity) lru.pop_back();
+      }
+    return n;
+  };
+  const std::size_t planned = computations(plan, 88), in_issue_order = computations(issued, 88);
+  EXPECT_EQ(planned, 1171u);
+  EXPECT_LT(in_issue_order, 4 * 101u) << "each member a few times, not once per 8 sources";
+  EXPECT_GT(planned, 3 * in_issue_order) << planned << " against " << in_issue_order;
 }
