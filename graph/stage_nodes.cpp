@@ -5,12 +5,11 @@
 #include <stdexcept>
 
 #include "graph/clock.hpp"
-#include "graph/member_chain.hpp"
+#include "graph/device_stage.hpp"
 #include "opencl/blocking_waits.hpp"
 #include "opencl/error.hpp"
 #include "opencl/gvf.hpp"
 #include "opencl/mapping.hpp"
-#include "opencl/regularisation.hpp"
 
 namespace surfdiff {
 
@@ -29,272 +28,6 @@ std::string pair_name(const PairFlow& p) {
   if (p.source && p.target) s += " " + p.source->structure.label + " -> " + p.target->structure.label;
   return s;
 }
-
-// ---- member stages ----
-
-namespace {
-
-// Counts this thread's blocking OpenCL calls into a stage's counter while it lives.
-struct CountBlockingWaits {
-  explicit CountBlockingWaits(std::atomic<std::size_t>& c) { ocl::count_blocking_waits_into(&c); }
-  ~CountBlockingWaits() { ocl::count_blocking_waits_into(nullptr); }
-};
-
-// Drives a walk (ocl::MapWalk, ocl::RegularisationWalk: start(), then advance() after each
-// event until it returns nullptr) from the completion thread: each completed event either
-// enqueues the next launch or ends the walk with done (its error, if any) there.
-using WalkDone = std::function<void(std::exception_ptr)>;
-template <class Walk>
-void drive_walk(CompletionThread& completion, std::shared_ptr<Walk> walk, cl_event e, const WalkDone& done,
-                const std::string& what) {
-  if (!e) {
-    done(nullptr);
-    return;
-  }
-  completion.when_complete(e, [&completion, walk, done, what](cl_int status) {
-    if (status != CL_COMPLETE) {
-      done(std::make_exception_ptr(std::runtime_error(what + " failed: " + ocl::error_name(status))));
-      return;
-    }
-    cl_event next = nullptr;
-    try {
-      next = walk->advance();
-    } catch (...) {
-      done(std::current_exception());
-      return;
-    }
-    drive_walk(completion, walk, next, done, what);
-  });
-}
-
-std::string member_name(const MemberFlow& f) {
-  std::string s = "member " + std::to_string(f.member);
-  if (f.draft && !f.draft->m.structure.label.empty()) s += " " + f.draft->m.structure.label;
-  return s;
-}
-
-// A host span of one member stage, recorded when it goes out of scope.
-struct MemberSpan {
-  Trace* trace;
-  const char* name;
-  const MemberFlow& f;
-  double t0 = trace ? trace->now_us() : 0;
-  ~MemberSpan() {
-    if (trace) trace->host_span(name, member_name(f), t0, trace->now_us());
-  }
-};
-
-constexpr std::size_t kMemberInput = 1, kMemberDensity = 2, kMemberSurface = 3, kMemberRegularise = 4,
-                      kMemberFinish = 5;  // in MemberStageNodes::stages()
-
-}  // namespace
-
-MemberStageNodes::MemberStageNodes(tbb::flow::graph& g, MemberCache& cache, ContextPool& pool)
-    : graph_(g),
-      cache_(cache),
-      pool_(pool),
-      waiting_(cache.size()),
-      indexer_(g),
-      cache_node_(g, tbb::flow::serial,
-                  [this](const Indexed::output_type& in, CacheNode::output_ports_type& ports) { on_input(in, ports); }),
-      input_(g, tbb::flow::unlimited, [this](const MemberRequest& r) { return input_body(r); }),
-      density_(g, tbb::flow::unlimited,
-               [this](const MemberFlow& f, DeviceStep::gateway_type& gw) { density_body(f, gw); }),
-      surface_(g, tbb::flow::unlimited, [this](const MemberFlow& f) { return surface_body(f); }),
-      regularise_(g, tbb::flow::unlimited,
-                  [this](const MemberFlow& f, DeviceStep::gateway_type& gw) { regularise_body(f, gw); }),
-      finish_(g, tbb::flow::unlimited, [this](const MemberFlow& f) { return finish_body(f); }) {
-  for (std::size_t k = 0; k < stages().size(); ++k) waits_.push_back(std::make_unique<std::atomic<std::size_t>>(0));
-  tbb::flow::make_edge(indexer_, cache_node_);
-  tbb::flow::make_edge(tbb::flow::output_port<0>(cache_node_), input_);
-  tbb::flow::make_edge(input_, density_);
-  tbb::flow::make_edge(density_, surface_);
-  tbb::flow::make_edge(surface_, regularise_);
-  tbb::flow::make_edge(regularise_, finish_);
-  tbb::flow::make_edge(finish_, tbb::flow::input_port<1>(indexer_));
-}
-
-MemberStageNodes::~MemberStageNodes() { graph_.wait_for_all(); }
-
-tbb::flow::receiver<PairFlow>& MemberStageNodes::input() { return tbb::flow::input_port<0>(indexer_); }
-tbb::flow::sender<PairFlow>& MemberStageNodes::output() { return tbb::flow::output_port<1>(cache_node_); }
-
-const std::vector<StageInfo>& MemberStageNodes::stages() {
-  static const std::vector<StageInfo> s = {
-      {"member_cache", "owns the member products; a pair waits here for its two members", StagePlace::Host},
-      {"member_input", "potential (APBS, Coulomb or a map), the surface's atoms, their lattice", StagePlace::Host},
-      {"member_density", "Gaussian density on the member's lattice", StagePlace::Device},
-      {"member_surface", "marching tetrahedra, the regularisation's plan", StagePlace::Host},
-      {"member_regularise", "the regularisation's iterations and the projection onto the level set",
-       StagePlace::Device},
-      {"member_finish", "the regularised mesh's normals; the member's products", StagePlace::Host},
-  };
-  return s;
-}
-
-std::size_t MemberStageNodes::blocking_waits(const std::string& stage) const {
-  for (std::size_t k = 0; k < stages().size(); ++k)
-    if (stages()[k].name == stage) return waits_[k]->load();
-  throw std::invalid_argument("no member stage '" + stage + "'");
-}
-
-void MemberStageNodes::on_input(const Indexed::output_type& in, CacheNode::output_ports_type& ports) {
-  if (in.tag() == 0) {
-    resolve(tbb::flow::cast_to<PairFlow>(in), ports);
-    return;
-  }
-  const MemberMessage& m = tbb::flow::cast_to<MemberMessage>(in);
-  cache_.store(m.member, m.products, m.error);
-  std::vector<PairFlow> woken;
-  woken.swap(waiting_[m.member]);
-  for (PairFlow& p : woken) resolve(std::move(p), ports);
-}
-
-// Fills the pair's members from the cache, source first; a pair whose member is not there yet
-// waits in that member's list (asking for it when nobody computes it).
-void MemberStageNodes::resolve(PairFlow p, CacheNode::output_ports_type& ports) {
-  for (const bool source : {true, false}) {
-    std::shared_ptr<const MemberProducts>& slot = source ? p.source : p.target;
-    const std::size_t i = source ? p.task.source : p.task.target;
-    if (slot) continue;
-    std::exception_ptr error;
-    switch (cache_.claim(i, slot, error)) {
-      case MemberCache::State::Ready: continue;
-      case MemberCache::State::Failed:
-        p.error = error_text(error);
-        std::get<1>(ports).try_put(p);
-        return;
-      case MemberCache::State::Claimed:
-        std::get<0>(ports).try_put(MemberRequest{i});
-        [[fallthrough]];
-      case MemberCache::State::Computing: waiting_[i].push_back(std::move(p)); return;
-    }
-  }
-  std::get<1>(ports).try_put(p);
-}
-
-MemberFlow MemberStageNodes::input_body(const MemberRequest& r) {
-  MemberFlow f;
-  f.member = r.member;
-  const CountBlockingWaits counting(*waits_[kMemberInput]);
-  const MemberSpan span{trace_, "member_input", f};
-  try {
-    const MemberRecipe& recipe = cache_.recipe();
-    f.draft = std::make_shared<MemberDraft>();
-    member_input(*f.draft, recipe.structure(r.member), *recipe.options, "");
-  } catch (...) {
-    f.error = std::current_exception();
-  }
-  return f;
-}
-
-void MemberStageNodes::run_async(const MemberFlow& in, DeviceStep::gateway_type& gateway, std::size_t stage,
-                                 const Start& start) {
-  if (!in.ok()) {
-    gateway.try_put(in);
-    return;
-  }
-  const CountBlockingWaits counting(*waits_[stage]);
-  const std::string name = stages()[stage].name, enqueue = name + " enqueue";
-  MemberFlow f = in;
-  const MemberSpan span{trace_, enqueue.c_str(), f};
-  try {
-    std::shared_ptr<ContextPool::Lease> lease(new ContextPool::Lease(pool_.acquire()));
-    const double t0_us = trace_ ? trace_->now_us() : 0;
-    gateway.reserve_wait();
-    try {
-      start(f, *lease->get(), [this, &gateway, lease, t0_us, name](MemberFlow done) {
-        if (trace_)
-          trace_->device_span(0, lease->get()->device().name, name.c_str(), member_name(done), t0_us,
-                              trace_->now_us());
-        gateway.try_put(done);
-        gateway.release_wait();
-      });
-    } catch (...) {
-      gateway.release_wait();
-      throw;
-    }
-  } catch (...) {
-    f.error = std::current_exception();
-    gateway.try_put(f);
-  }
-}
-
-// The density enqueued; its completion puts the member on.
-void MemberStageNodes::density_body(const MemberFlow& in, DeviceStep::gateway_type& gateway) {
-  run_async(in, gateway, kMemberDensity, [this](MemberFlow& f, const ocl::Context& ctx, Done done) {
-    MemberDraft& d = *f.draft;
-    d.density = enqueue_gaussian_density(d.m.atoms, d.lattice, cache_.recipe().options->density, ctx);
-    d.t_enqueued = now_ms();
-    const std::string device = ctx.device().name;
-    completion_.when_complete(d.density->done, [f, device, done](cl_int status) {
-      MemberFlow g = f;
-      if (status == CL_COMPLETE)
-        g.draft->m.t_vol += now_ms() - g.draft->t_enqueued;
-      else
-        g.error = std::make_exception_ptr(
-            std::runtime_error("the density on " + device + " failed: " + ocl::error_name(status)));
-      done(g);
-    });
-  });
-}
-
-MemberFlow MemberStageNodes::surface_body(MemberFlow f) {
-  if (!f.ok()) return f;
-  const CountBlockingWaits counting(*waits_[kMemberSurface]);
-  const MemberSpan span{trace_, "member_surface", f};
-  try {
-    member_surface(*f.draft, *cache_.recipe().options);
-  } catch (...) {
-    f.error = std::current_exception();
-  }
-  return f;
-}
-
-// The regularisation's iterations, driven from the completion thread round trip by round trip.
-void MemberStageNodes::regularise_body(const MemberFlow& in, DeviceStep::gateway_type& gateway) {
-  if (in.ok() && !in.draft->regularisation.iterate) {  // nothing to iterate
-    gateway.try_put(in);
-    return;
-  }
-  run_async(in, gateway, kMemberRegularise, [this](MemberFlow& f, const ocl::Context& ctx, Done done) {
-    MemberDraft& d = *f.draft;
-    RegularisationPlan& r = d.regularisation;
-    auto walk = std::make_shared<ocl::RegularisationWalk>(ctx, r.pos4, r.start, r.nb, r.packed_lattice(), r.params);
-    d.t_enqueued = now_ms();
-    const cl_event first = walk->start();
-    drive_walk(completion_, walk, first, [f, walk, done](std::exception_ptr error) {
-      MemberFlow g = f;
-      if (error) {
-        g.error = error;
-      } else {
-        g.draft->regularised = walk->run();
-        g.draft->m.t_mesh += now_ms() - g.draft->t_enqueued;
-      }
-      done(g);
-    }, "the regularisation on " + ctx.device().name);
-  });
-}
-
-MemberMessage MemberStageNodes::finish_body(const MemberFlow& f) {
-  MemberMessage m;
-  m.member = f.member;
-  m.error = f.error;
-  if (!f.ok()) return m;
-  const CountBlockingWaits counting(*waits_[kMemberFinish]);
-  const MemberSpan span{trace_, "member_finish", f};
-  try {
-    MemberProducts products = member_finish(*f.draft);
-    const MemberRecipe& recipe = cache_.recipe();
-    if (recipe.finish) recipe.finish(f.member, products);
-    m.products = std::make_shared<const MemberProducts>(std::move(products));
-  } catch (...) {
-    m.error = std::current_exception();
-  }
-  return m;
-}
-
-// ---- pair stages ----
 
 const std::vector<StageInfo>& PairStageNodes::stages() {
   static const std::vector<StageInfo> s = {
@@ -337,7 +70,7 @@ auto stage_body(Step step, StagePlace place, const std::vector<ContextPool*>& de
                 std::atomic<std::size_t>& waits, Trace* const& trace, const char* name) {
   return [step = std::move(step), place, &devices, &waits, &trace, name](PairFlow p) {
     if (!p.ok()) return p;
-    const CountBlockingWaits counting(waits);
+    const detail::CountBlockingWaits counting(waits);
     const StageSpan span{trace, name, p, devices, place == StagePlace::Device};
     try {
       if (place == StagePlace::Device) {
@@ -378,7 +111,7 @@ void start_walk(CompletionThread& completion, const ocl::Context& ctx, const ocl
   const DeviceWalk w = device_walk(*start, f.gvf, reach, mo);
   auto walk = std::make_shared<ocl::MapWalk>(ctx, w.grid, walkway, w.xyz, w.schedule);
   const cl_event first = walk->start();
-  drive_walk(completion, walk, first, [walk, start, then, fail](std::exception_ptr error) {
+  detail::drive_walk(completion, walk, first, [walk, start, then, fail](std::exception_ptr error) {
     if (error) return fail(error);
     try {
       then(paths_from_run(*start, walk->take()));
@@ -521,9 +254,7 @@ tbb::flow::receiver<PairFlow>& PairStageNodes::input() { return *nodes_.front();
 tbb::flow::sender<PairFlow>& PairStageNodes::output() { return *nodes_.back(); }
 
 std::size_t PairStageNodes::blocking_waits(const std::string& stage) const {
-  for (std::size_t k = 0; k < stages().size(); ++k)
-    if (stages()[k].name == stage) return waits_[k]->load();
-  throw std::invalid_argument("no pair stage '" + stage + "'");
+  return detail::waits_of(stages(), waits_, stage, "pair");
 }
 
 void PairStageNodes::run_async(const PairFlow& in, AsyncNode::gateway_type& gateway, std::size_t stage,
@@ -532,27 +263,16 @@ void PairStageNodes::run_async(const PairFlow& in, AsyncNode::gateway_type& gate
     gateway.try_put(in);
     return;
   }
-  const CountBlockingWaits counting(*waits_[stage]);
+  const detail::CountBlockingWaits counting(*waits_[stage]);
   const std::string name = stages()[stage].name, enqueue = name + " enqueue";
   const StageSpan span{trace_, enqueue.c_str(), in, devices_, false};
   PairFlow p = in;
   try {
-    ContextPool& pool = *devices_.at(std::size_t(std::max(0, p.device)));
-    std::shared_ptr<ContextPool::Lease> lease(new ContextPool::Lease(pool.acquire()));
-    const double t0_us = trace_ ? trace_->now_us() : 0;
-    gateway.reserve_wait();
-    try {
-      start(p, lease, [this, &gateway, lease, t0_us, name](PairFlow q) {
-        if (trace_)
-          trace_->device_span(std::max(0, q.device), lease->get()->device().name, name.c_str(), pair_name(q), t0_us,
-                              trace_->now_us());
-        gateway.try_put(q);
-        gateway.release_wait();
-      });
-    } catch (...) {
-      gateway.release_wait();
-      throw;
-    }
+    const int d = std::max(0, p.device);
+    detail::start_on_device<PairFlow>(gateway, *devices_.at(std::size_t(d)), trace_, d, name, pair_name,
+                                      [&](std::shared_ptr<ContextPool::Lease> lease, std::function<void(PairFlow)> finish) {
+                                        start(p, std::move(lease), std::move(finish));
+                                      });
   } catch (...) {
     p.error = error_text(std::current_exception());
     gateway.try_put(p);
@@ -593,7 +313,7 @@ void PairStageNodes::map_body(const PairFlow& in, AsyncNode::gateway_type& gatew
 void PairStageNodes::refine_split_body(const PairFlow& in, RefineSplit::output_ports_type& ports) {
   PairFlow p = in;
   if (p.ok()) {
-    const CountBlockingWaits counting(*waits_[kRefine]);
+    const detail::CountBlockingWaits counting(*waits_[kRefine]);
     const StageSpan span{trace_, "refine", p, devices_, false};
     try {
       auto m = std::make_shared<PairMapping>(*p.mapping);
@@ -654,7 +374,7 @@ void PairStageNodes::refine_walks_body(const PairFlow& in, AsyncNode::gateway_ty
 // Enqueues the pair's GVF and returns; the completion thread puts the pair on when it is done.
 void PairStageNodes::gvf_body(const PairFlow& in, AsyncNode::gateway_type& gateway) {
   if (in.ok() && options_->gvf.tolerance > 0.0f) {  // an early stop reads residuals on the host: synchronous
-    const CountBlockingWaits counting(*waits_[kGvf]);
+    const detail::CountBlockingWaits counting(*waits_[kGvf]);
     gateway.try_put(stage_body([this](PairFlow& q, const ocl::Context* c) {
                       q.field = std::make_shared<const PairField>(gvf_stage(*q.geometry, *options_, c));
                     }, StagePlace::Device, devices_, *waits_[kGvf], trace_, "gvf")(in));

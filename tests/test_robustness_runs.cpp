@@ -37,8 +37,6 @@
 
 using namespace surfdiff;
 using test::expect_input_error;
-using test::is_atom_line;
-using test::join_lines;
 using test::lines_of;
 namespace fs = std::filesystem;
 using test::cli;
