@@ -1,6 +1,7 @@
 #include "nodes/pipsa_similarity.hpp"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <limits>
 
@@ -32,24 +33,129 @@ Lattice union_lattice(const SkinAtoms& a, const SkinAtoms& b, float spacing, con
   return Lattice::covering(lo, hi, spacing, r_max + o.probe_radius + o.skin_thickness + spacing);
 }
 
+namespace {
+
+// A node's flags: some atom's outer skin sphere holds it (|x − c| − r ≤ probe + skin), some
+// atom's probe sphere holds it (|x − c| − r < probe).
+constexpr std::uint8_t kReached = 1, kBlocked = 2;
+
+// The squared distances below which a node is certainly inside a sphere of radius R and above
+// which it is certainly outside, as far as float rounding of |x − c| − r is concerned; between
+// them (a shell 1e-4·R thick) the exact expression decides. R ≤ 0 leaves every node to it.
+struct SquaredBounds {
+  float inside, outside;
+  explicit SquaredBounds(float R) {
+    constexpr float margin = 1e-4f;
+    const bool usable = R > 0;
+    inside = usable ? (R * (1 - margin)) * (R * (1 - margin)) : -1.0f;
+    outside = usable ? (R * (1 + margin)) * (R * (1 + margin)) : std::numeric_limits<float>::infinity();
+  }
+};
+
+// Nodes lo..hi of a lattice row (empty when lo > hi).
+struct Span {
+  int lo, hi;
+  Span within(int a, int b) const { return {std::max(lo, a), std::min(hi, b)}; }
+};
+
+// The nodes of a row whose dx² + yz is below `bound` (Å²), the row at squared distance yz from
+// the centre's line and the centre at lattice x-coordinate cx. The span's own rounding (of cx, yz
+// and the root) is near 1e-6 relative, well inside SquaredBounds' margin: with an `inside` bound
+// every node of it is certainly in the sphere, with an `outside` bound none beyond it is.
+Span chord(float bound, float yz, float cx, float inv_spacing) {
+  const float room = bound - yz;
+  if (!(room >= 0)) return {1, 0};
+  if (std::isinf(room)) return {INT_MIN / 2, INT_MAX / 2};
+  const float h = std::sqrt(room) * inv_spacing;
+  const float lo = cx - h, hi = cx + h;  // within the atom's cube, far inside int's range
+  const int lo_int = int(lo), hi_int = int(hi);  // truncated; then ceil and floor exactly
+  return {lo_int + (float(lo_int) < lo), hi_int - (float(hi_int) > hi)};
+}
+
+// One atom's marks on the lattice: whole spans where its spheres certainly hold a row's nodes,
+// the exact test on the few nodes within a node of either sphere's surface.
+class AtomMarks {
+ public:
+  AtomMarks(const Lattice& L, const PipsaOptions& o, Vec3 centre, float radius, std::vector<std::uint8_t>& flags)
+      : L_(L), o_(o), centre_(centre), radius_(radius), outer_(o.probe_radius + o.skin_thickness),
+        reach_(radius + outer_), probe_(radius + o.probe_radius), inv_spacing_(1 / L.spacing), flags_(flags) {}
+
+  // Row (j, k) of the atom's cube, whose columns are first..last.
+  void row(int j, int k, int first, int last) {
+    j_ = j, k_ = k;
+    const Vec3 d = L_.node(0, j, k) - centre_;
+    yz_ = d.y * d.y + d.z * d.z;
+    const float cx = (centre_.x - L_.origin.x) * inv_spacing_;
+    const Span possible = chord(reach_.outside, yz_, cx, inv_spacing_).within(first, last);
+    if (possible.lo > possible.hi) return;
+    const Span reached = chord(reach_.inside, yz_, cx, inv_spacing_).within(possible.lo, possible.hi);
+    mark(reached, kReached);
+    test_outside(possible, reached);
+    const Span may_block = chord(probe_.outside, yz_, cx, inv_spacing_).within(possible.lo, possible.hi);
+    const Span blocked = chord(probe_.inside, yz_, cx, inv_spacing_).within(may_block.lo, may_block.hi);
+    mark(blocked, kBlocked);
+    test_outside(may_block, blocked);
+  }
+
+ private:
+  void mark(Span s, std::uint8_t bits) {
+    std::uint8_t* row = flags_.data() + L_.index(0, j_, k_);
+    for (int i = s.lo; i <= s.hi; ++i) row[i] |= bits;
+  }
+  // The nodes of `outer` that are not in `inner` (all of them when inner is empty).
+  void test_outside(Span outer, Span inner) {
+    if (inner.lo > inner.hi) inner = {outer.hi + 1, outer.hi};
+    for (int i = outer.lo; i < inner.lo; ++i) test(i);
+    for (int i = std::max(inner.hi + 1, outer.lo); i <= outer.hi; ++i) test(i);
+  }
+  void test(int i) {
+    const float dx = L_.node(i, j_, k_).x - centre_.x;
+    const float q = dx * dx + yz_;
+    if (q > reach_.outside) return;
+    std::uint8_t& f = flags_[L_.index(i, j_, k_)];
+    if (q < reach_.inside && q > probe_.outside) {
+      f |= kReached;
+    } else if (q < probe_.inside) {
+      f |= kBlocked;
+    } else {
+      const float d = norm(L_.node(i, j_, k_) - centre_) - radius_;
+      if (d <= outer_) f |= kReached;
+      if (d < o_.probe_radius) f |= kBlocked;
+    }
+  }
+
+  const Lattice& L_;
+  const PipsaOptions& o_;
+  const Vec3 centre_;
+  const float radius_, outer_;
+  const SquaredBounds reach_, probe_;
+  const float inv_spacing_;
+  std::vector<std::uint8_t>& flags_;
+  int j_ = 0, k_ = 0;
+  float yz_ = 0;
+};
+
+}  // namespace
+
+// The mask is min_a(|x − c_a| − r_a) ∈ [probe, outer] over the nodes of each atom's cube, i.e.
+// some atom reaches x within outer and none within probe. Each atom marks its spheres row by
+// row (AtomMarks); only nodes within rounding of a sphere's surface evaluate |x − c| − r, the
+// same float expression as a node-by-node minimum, so the mask is the same bit for bit.
 std::vector<std::uint8_t> skin_mask(const SkinAtoms& atoms, const Lattice& L, const PipsaOptions& o) {
   const float outer = o.probe_radius + o.skin_thickness;
-  std::vector<float> depth(L.voxels(), std::numeric_limits<float>::infinity());  // min |x − c| − r
+  std::vector<std::uint8_t> flags(L.voxels(), 0);
   for (std::size_t a = 0; a < atoms.centres.size(); ++a) {
     const Vec3 c = L.to_lattice(atoms.centres[a]);
     const float reach = (atoms.radii[a] + outer) / L.spacing;
     const int i0 = std::max(0, int(std::floor(c.x - reach))), i1 = std::min(L.nx - 1, int(std::ceil(c.x + reach)));
     const int j0 = std::max(0, int(std::floor(c.y - reach))), j1 = std::min(L.ny - 1, int(std::ceil(c.y + reach)));
     const int k0 = std::max(0, int(std::floor(c.z - reach))), k1 = std::min(L.nz - 1, int(std::ceil(c.z + reach)));
+    AtomMarks marks(L, o, atoms.centres[a], atoms.radii[a], flags);
     for (int k = k0; k <= k1; ++k)
-      for (int j = j0; j <= j1; ++j)
-        for (int i = i0; i <= i1; ++i) {
-          float& d = depth[L.index(i, j, k)];
-          d = std::min(d, norm(L.node(i, j, k) - atoms.centres[a]) - atoms.radii[a]);
-        }
+      for (int j = j0; j <= j1; ++j) marks.row(j, k, i0, i1);
   }
   std::vector<std::uint8_t> mask(L.voxels());
-  for (std::size_t n = 0; n < mask.size(); ++n) mask[n] = depth[n] >= o.probe_radius && depth[n] <= outer;
+  for (std::size_t n = 0; n < mask.size(); ++n) mask[n] = flags[n] == kReached;
   return mask;
 }
 

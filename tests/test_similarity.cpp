@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
+#include <limits>
+#include <numeric>
 #include <map>
 #include <set>
 
@@ -15,6 +18,7 @@
 #include "nodes/descriptor_table.hpp"
 #include "nodes/descriptors.hpp"
 #include "nodes/pipsa_similarity.hpp"
+#include "nodes/structure.hpp"
 #include "render/clustering.hpp"
 #include "test_support.hpp"
 
@@ -117,6 +121,52 @@ TEST(Similarity, SkinIsTheShellBetweenTheProbeAndSkinSurfaces) {
       }
   // The shell's volume 4/3·π·(9³ − 5³) Å³ in nodes of 0.125 Å³.
   EXPECT_NEAR(double(in) * 0.125, 4.0 / 3.0 * M_PI * (729 - 125), 0.02 * 4.0 / 3.0 * M_PI * (729 - 125));
+}
+
+// The node-by-node minimum of |x − c| − r that skin_mask's definition states, written plainly.
+std::vector<std::uint8_t> skin_mask_by_minimum(const SkinAtoms& atoms, const Lattice& L, const PipsaOptions& o) {
+  const float outer = o.probe_radius + o.skin_thickness;
+  std::vector<float> depth(L.voxels(), std::numeric_limits<float>::infinity());
+  for (std::size_t a = 0; a < atoms.centres.size(); ++a) {
+    const Vec3 c = L.to_lattice(atoms.centres[a]);
+    const float reach = (atoms.radii[a] + outer) / L.spacing;
+    const int i0 = std::max(0, int(std::floor(c.x - reach))), i1 = std::min(L.nx - 1, int(std::ceil(c.x + reach)));
+    const int j0 = std::max(0, int(std::floor(c.y - reach))), j1 = std::min(L.ny - 1, int(std::ceil(c.y + reach)));
+    const int k0 = std::max(0, int(std::floor(c.z - reach))), k1 = std::min(L.nz - 1, int(std::ceil(c.z + reach)));
+    for (int k = k0; k <= k1; ++k)
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) {
+          float& d = depth[L.index(i, j, k)];
+          d = std::min(d, norm(L.node(i, j, k) - atoms.centres[a]) - atoms.radii[a]);
+        }
+  }
+  std::vector<std::uint8_t> mask(L.voxels());
+  for (std::size_t n = 0; n < mask.size(); ++n) mask[n] = depth[n] >= o.probe_radius && depth[n] <= outer;
+  return mask;
+}
+
+// skin_mask marks spheres by squared distance and evaluates |x − c| − r only within rounding of
+// a sphere's surface: on CALB, moved off the lattice's axes, at three spacings, with the default
+// skin and one a quarter Å thick, it equals the plain minimum node for node.
+TEST(Similarity, SkinMaskEqualsTheNodeByNodeMinimumOnCalb) {
+  const Structure calb = read_structures(test::data("calb/1tca.pdb")).at(0);
+  RigidTransform turn;
+  const float c = std::cos(0.7f), s = std::sin(0.7f);
+  turn.r[0][0] = c, turn.r[0][1] = -s, turn.r[1][0] = s, turn.r[1][1] = c, turn.t = Vec3(0.31f, -1.17f, 2.05f);
+  const SkinAtoms moved = skin_atoms(calb, turn), still = skin_atoms(calb, RigidTransform::identity());
+  ASSERT_GT(moved.centres.size(), 2000u);
+  PipsaOptions thin;
+  thin.skin_thickness = 0.25f;
+  for (const float spacing : {1.0f, 0.7f, 0.35f})
+    for (const PipsaOptions& o : {PipsaOptions{}, thin}) {
+      const Lattice L = union_lattice(moved, still, spacing, o);
+      const std::vector<std::uint8_t> fast = skin_mask(moved, L, o), plain = skin_mask_by_minimum(moved, L, o);
+      const std::size_t differ = std::inner_product(fast.begin(), fast.end(), plain.begin(), std::size_t(0),
+                                                    std::plus<>(), std::not_equal_to<>());
+      const std::size_t in = std::size_t(std::count(plain.begin(), plain.end(), 1));
+      EXPECT_EQ(differ, 0u) << "spacing " << spacing << ", skin " << o.skin_thickness;
+      EXPECT_GT(in, 0u);
+    }
 }
 
 TEST(Similarity, LysozymeProtonationIsNearOneButBelowAndSymmetric) {
