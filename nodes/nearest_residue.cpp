@@ -20,12 +20,16 @@ std::string ResidueId::label() const {
 
 namespace {
 
-// Atoms bucketed into cubic cells; cells listed x fastest.
+// Atoms bucketed into cubic cells; cells listed x fastest. Each cell's atoms (in index order) lie
+// together in `positions`, from first[cell] to first[cell + 1], so that a search reads packed
+// coordinates instead of whole Atom records.
 struct AtomGrid {
   Vec3 lo;
   float cell = 4;
   int nx = 1, ny = 1, nz = 1;
-  std::vector<std::vector<int>> cells;
+  std::vector<std::size_t> first;  // per cell, and one past the last
+  std::vector<Vec3> positions;     // by cell
+  std::vector<int> atom;           // by cell: the atom's index in the structure
 
   AtomGrid(const std::vector<Atom>& atoms, float cell_size) : cell(cell_size) {
     const float inf = std::numeric_limits<float>::infinity();
@@ -36,18 +40,38 @@ struct AtomGrid {
       hi = Vec3(std::max(hi.x, a.position.x), std::max(hi.y, a.position.y), std::max(hi.z, a.position.z));
     }
     nx = int((hi.x - lo.x) / cell) + 1, ny = int((hi.y - lo.y) / cell) + 1, nz = int((hi.z - lo.z) / cell) + 1;
-    cells.resize(std::size_t(nx) * ny * nz);
-    for (std::size_t i = 0; i < atoms.size(); ++i) cells[index(clamp_cell(atoms[i].position))].push_back(int(i));
+    std::vector<std::size_t> cell_of(atoms.size());
+    first.assign(std::size_t(nx) * ny * nz + 1, 0);
+    for (std::size_t i = 0; i < atoms.size(); ++i) ++first[(cell_of[i] = index(clamp_cell(atoms[i].position))) + 1];
+    for (std::size_t c = 1; c < first.size(); ++c) first[c] += first[c - 1];
+    std::vector<std::size_t> next(first.begin(), first.end() - 1);
+    positions.resize(atoms.size());
+    atom.resize(atoms.size());
+    for (std::size_t i = 0; i < atoms.size(); ++i) {
+      const std::size_t slot = next[cell_of[i]]++;
+      positions[slot] = atoms[i].position;
+      atom[slot] = int(i);
+    }
   }
   std::array<int, 3> clamp_cell(const Vec3& p) const {
     auto f = [&](float v, float l, int n) { return std::clamp(int(std::floor((v - l) / cell)), 0, n - 1); };
     return {f(p.x, lo.x, nx), f(p.y, lo.y, ny), f(p.z, lo.z, nz)};
   }
   std::size_t index(const std::array<int, 3>& c) const { return std::size_t(c[0]) + std::size_t(nx) * (c[1] + std::size_t(ny) * c[2]); }
+  // The squared distance from p to cell (i, j, k)'s box grown by 1e-3 Å, far more than the
+  // rounding of the cell assignment, so that no atom of the cell is nearer to p than this.
+  float box_distance2(int i, int j, int k, const Vec3& p) const {
+    auto gap = [&](float v, float l, int c) {
+      const float lo_edge = l + float(c) * cell - 1e-3f, hi_edge = l + float(c + 1) * cell + 1e-3f;
+      return std::max({lo_edge - v, 0.0f, v - hi_edge});
+    };
+    const float dx = gap(p.x, lo.x, i), dy = gap(p.y, lo.y, j), dz = gap(p.z, lo.z, k);
+    return dx * dx + dy * dy + dz * dz;
+  }
 };
 
 // The nearest atom to p (lowest index among equals).
-int nearest_atom(const AtomGrid& g, const std::vector<Atom>& atoms, const Vec3& p) {
+int nearest_atom(const AtomGrid& g, const Vec3& p) {
   const std::array<int, 3> c = g.clamp_cell(p);
   // Cells beyond ring R hold no atom nearer than R·cell minus p's distance outside the grid box.
   const Vec3 outside(std::max({g.lo.x - p.x, p.x - (g.lo.x + g.nx * g.cell), 0.0f}),
@@ -63,9 +87,12 @@ int nearest_atom(const AtomGrid& g, const std::vector<Atom>& atoms, const Vec3& 
         for (int i = c[0] - R; i <= c[0] + R; ++i) {
           if (std::max({std::abs(i - c[0]), std::abs(j - c[1]), std::abs(k - c[2])}) != R) continue;
           if (i < 0 || j < 0 || k < 0 || i >= g.nx || j >= g.ny || k >= g.nz) continue;
-          for (int a : g.cells[g.index({i, j, k})]) {
-            const Vec3 d = atoms[std::size_t(a)].position - p;
+          if (g.box_distance2(i, j, k, p) > best_d2) continue;  // no atom of it is as near as best
+          const std::size_t cell = g.index({i, j, k});
+          for (std::size_t slot = g.first[cell]; slot < g.first[cell + 1]; ++slot) {
+            const Vec3 d = g.positions[slot] - p;
             const float d2 = dot(d, d);
+            const int a = g.atom[slot];
             if (d2 < best_d2 || (d2 == best_d2 && a < best)) best_d2 = d2, best = a;
           }
         }
@@ -89,7 +116,7 @@ ResidueAssignment nearest_residues(const Structure& s, const std::vector<Vec3>& 
   const AtomGrid grid(s.atoms, cell_size);
   r.point_residue.resize(points.size());
   for (std::size_t i = 0; i < points.size(); ++i)
-    r.point_residue[i] = r.atom_residue[std::size_t(nearest_atom(grid, s.atoms, points[i]))];
+    r.point_residue[i] = r.atom_residue[std::size_t(nearest_atom(grid, points[i]))];
   return r;
 }
 
