@@ -58,16 +58,6 @@ struct AtomGrid {
     return {f(p.x, lo.x, nx), f(p.y, lo.y, ny), f(p.z, lo.z, nz)};
   }
   std::size_t index(const std::array<int, 3>& c) const { return std::size_t(c[0]) + std::size_t(nx) * (c[1] + std::size_t(ny) * c[2]); }
-  // The squared distance from p to cell (i, j, k)'s box grown by 1e-3 Å, far more than the
-  // rounding of the cell assignment, so that no atom of the cell is nearer to p than this.
-  float box_distance2(int i, int j, int k, const Vec3& p) const {
-    auto gap = [&](float v, float l, int c) {
-      const float lo_edge = l + float(c) * cell - 1e-3f, hi_edge = l + float(c + 1) * cell + 1e-3f;
-      return std::max({lo_edge - v, 0.0f, v - hi_edge});
-    };
-    const float dx = gap(p.x, lo.x, i), dy = gap(p.y, lo.y, j), dz = gap(p.z, lo.z, k);
-    return dx * dx + dy * dy + dz * dz;
-  }
 };
 
 // The nearest atom to p (lowest index among equals).
@@ -87,7 +77,6 @@ int nearest_atom(const AtomGrid& g, const Vec3& p) {
         for (int i = c[0] - R; i <= c[0] + R; ++i) {
           if (std::max({std::abs(i - c[0]), std::abs(j - c[1]), std::abs(k - c[2])}) != R) continue;
           if (i < 0 || j < 0 || k < 0 || i >= g.nx || j >= g.ny || k >= g.nz) continue;
-          if (g.box_distance2(i, j, k, p) > best_d2) continue;  // no atom of it is as near as best
           const std::size_t cell = g.index({i, j, k});
           for (std::size_t slot = g.first[cell]; slot < g.first[cell + 1]; ++slot) {
             const Vec3 d = g.positions[slot] - p;
