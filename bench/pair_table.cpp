@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <map>
 
+#include "graph/member_chain.hpp"
 #include "opencl/context.hpp"
 
 namespace surfdiff::bench {
@@ -22,6 +23,7 @@ MemberProducts prepare(const Structure& s, const std::shared_ptr<const ScalarAtt
                        const PairOptions& o, const ocl::Context* ctx) {
   MemberProducts m = prepare_member(s, o, "", ctx);
   m.potential = phi;
+  attach_pipsa_skin(m, o);  // as a member of an ensemble keeps it
   return m;
 }
 

@@ -15,6 +15,7 @@
 #include <tbb/global_control.h>
 
 #include "graph/matrix_output.hpp"
+#include "graph/member_chain.hpp"
 #include "graph/pair_output.hpp"
 #include "graph/progress.hpp"
 #include "graph/residue_output.hpp"
@@ -200,7 +201,10 @@ MemberRecipe EnsembleGraph::member_recipe() {
   r.options = std::make_shared<const PairOptions>(options_.pair);
   r.finish = [this](std::size_t i, MemberProducts& m) {
     if (m.from_pdb2pqr) report_pdb2pqr(i, m);
-    if (options_.attribute) m.potential = options_.attribute(members_[i]);
+    if (options_.attribute) {
+      m.potential = options_.attribute(members_[i]);
+      attach_pipsa_skin(m, options_.pair);
+    }
   };
   return r;
 }

@@ -53,6 +53,11 @@ MemberPotential member_potential(const Structure& s, const PairOptions& o, const
 
 }  // namespace
 
+void attach_pipsa_skin(MemberProducts& m, const PairOptions& o) {
+  m.pipsa_skin.reset();
+  if (m.potential) m.pipsa_skin = std::make_shared<const MoleculeSkin>(molecule_skin(m.surface_structure, o.density.spacing));
+}
+
 void member_input(MemberDraft& d, const Structure& s, const PairOptions& o, const std::string& dx_path) {
   MemberProducts& m = d.m;
   m.structure = s;
@@ -62,6 +67,7 @@ void member_input(MemberDraft& d, const Structure& s, const PairOptions& o, cons
   m.surface_structure = std::move(p.atoms);
   m.from_pdb2pqr = p.from_pdb2pqr;
   m.pdb2pqr = std::move(p.changes);
+  attach_pipsa_skin(m, o);
   m.t_potential = now_ms() - t0;
 
   t0 = now_ms();

@@ -23,9 +23,13 @@ struct MemberDraft {
 };
 
 // Host: the potential first (with pdb2pqr it decides which atoms the surface is made of: SPEC
-// §9), then the atoms of the surface and their density lattice. dx_path: the member's map when
-// o.potential.kind is Dx. Sets t_potential and starts t_vol.
+// §9) and its PIPSA skin, then the atoms of the surface and their density lattice. dx_path: the
+// member's map when o.potential.kind is Dx. Sets t_potential and starts t_vol.
 void member_input(MemberDraft& d, const Structure& s, const PairOptions& o, const std::string& dx_path);
+
+// m.pipsa_skin for m.potential (none without one), on surface_structure at o's density spacing:
+// for a caller that sets a member's potential itself.
+void attach_pipsa_skin(MemberProducts& m, const PairOptions& o);
 
 // Host, once d.m.density holds the density (or d.density has completed: its VDB copy is made
 // here, in t_vol): marching tetrahedra and the regularisation's plan, in t_mesh. An empty

@@ -14,6 +14,7 @@
 #include "nodes/gaussian_density.hpp"
 #include "nodes/mapping.hpp"
 #include "nodes/pdb2pqr_changes.hpp"
+#include "nodes/pipsa_similarity.hpp"
 #include "nodes/refinement.hpp"
 #include "nodes/regularisation.hpp"
 #include "nodes/residue_descriptors.hpp"
@@ -73,6 +74,9 @@ struct MemberProducts {
   Density density;      // own frame, own lattice
   Surface surface;      // regularised mesh, own frame
   std::shared_ptr<const ScalarAttribute> potential;  // null: no attribute
+  // PIPSA's skin of surface_structure at the density spacing, for the pairs this member is the
+  // target of (null without a potential).
+  std::shared_ptr<const MoleculeSkin> pipsa_skin;
   RegularisationReport regularisation;
   double t_vol = 0, t_mesh = 0, t_potential = 0;     // ms
 };

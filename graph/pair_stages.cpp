@@ -220,8 +220,11 @@ PairResult measure_stage(const MemberProducts& S, const MemberProducts& T, const
   r.global.RMSD = r.alignment.rmsd;
   if (r.global.has_attribute) {
     // The skins of the atoms the potentials were computed for (pdb2pqr's, with --potential apbs).
-    const PipsaSimilarity p = pipsa_similarity(S.surface_structure, *S.potential, T.surface_structure, *T.potential, R,
-                                               r.lattice.spacing);
+    const bool kept = T.pipsa_skin && T.pipsa_skin->lattice.spacing == r.lattice.spacing;
+    const PipsaSimilarity p =
+        kept ? pipsa_similarity(S.surface_structure, *S.potential, *T.pipsa_skin, *T.potential, R)
+             : pipsa_similarity(S.surface_structure, *S.potential, T.surface_structure, *T.potential, R,
+                                r.lattice.spacing);
     r.global.SI_pipsa = p.SI, r.global.ED_pipsa = p.ED, r.global.pipsa_points = double(p.points);
   }
   r.mapped.normals = vertex_normals(r.mapped);

@@ -19,18 +19,23 @@ SkinAtoms skin_atoms(const Structure& s, const RigidTransform& to_frame) {
   return a;
 }
 
-Lattice union_lattice(const SkinAtoms& a, const SkinAtoms& b, float spacing, const PipsaOptions& o) {
+Lattice skin_lattice(const SkinAtoms& atoms, float spacing, const PipsaOptions& o) {
   const float inf = std::numeric_limits<float>::infinity();
   Vec3 lo(inf, inf, inf), hi(-inf, -inf, -inf);
   float r_max = 0;
-  for (const SkinAtoms* s : {&a, &b})
-    for (std::size_t i = 0; i < s->centres.size(); ++i) {
-      const Vec3& c = s->centres[i];
-      lo = Vec3(std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z));
-      hi = Vec3(std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z));
-      r_max = std::max(r_max, s->radii[i]);
-    }
+  for (std::size_t i = 0; i < atoms.centres.size(); ++i) {
+    const Vec3& c = atoms.centres[i];
+    lo = Vec3(std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z));
+    hi = Vec3(std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z));
+    r_max = std::max(r_max, atoms.radii[i]);
+  }
   return Lattice::covering(lo, hi, spacing, r_max + o.probe_radius + o.skin_thickness + spacing);
+}
+
+Vec3 skin_node(const Lattice& L, int i, int j, int k) {
+  const float s = L.spacing;
+  return Vec3(float(int(std::lround(L.origin.x / s)) + i) * s, float(int(std::lround(L.origin.y / s)) + j) * s,
+              float(int(std::lround(L.origin.z / s)) + k) * s);
 }
 
 namespace {
@@ -78,14 +83,15 @@ class AtomMarks {
  public:
   AtomMarks(const Lattice& L, const PipsaOptions& o, Vec3 centre, float radius, std::vector<std::uint8_t>& flags)
       : L_(L), o_(o), centre_(centre), radius_(radius), outer_(o.probe_radius + o.skin_thickness),
-        reach_(radius + outer_), probe_(radius + o.probe_radius), inv_spacing_(1 / L.spacing), flags_(flags) {}
+        reach_(radius + outer_), probe_(radius + o.probe_radius), inv_spacing_(1 / L.spacing),
+        first_i_(int(std::lround(L.origin.x / L.spacing))), flags_(flags) {}
 
   // Row (j, k) of the atom's cube, whose columns are first..last.
   void row(int j, int k, int first, int last) {
     j_ = j, k_ = k;
-    const Vec3 d = L_.node(0, j, k) - centre_;
+    const Vec3 d = skin_node(L_, 0, j, k) - centre_;
     yz_ = d.y * d.y + d.z * d.z;
-    const float cx = (centre_.x - L_.origin.x) * inv_spacing_;
+    const float cx = centre_.x * inv_spacing_ - float(first_i_);
     const Span possible = chord(reach_.outside, yz_, cx, inv_spacing_).within(first, last);
     if (possible.lo > possible.hi) return;
     const Span reached = chord(reach_.inside, yz_, cx, inv_spacing_).within(possible.lo, possible.hi);
@@ -109,7 +115,7 @@ class AtomMarks {
     for (int i = std::max(inner.hi + 1, outer.lo); i <= outer.hi; ++i) test(i);
   }
   void test(int i) {
-    const float dx = L_.node(i, j_, k_).x - centre_.x;
+    const float dx = float(first_i_ + i) * L_.spacing - centre_.x;
     const float q = dx * dx + yz_;
     if (q > reach_.outside) return;
     std::uint8_t& f = flags_[L_.index(i, j_, k_)];
@@ -118,7 +124,7 @@ class AtomMarks {
     } else if (q < probe_.inside) {
       f |= kBlocked;
     } else {
-      const float d = norm(L_.node(i, j_, k_) - centre_) - radius_;
+      const float d = norm(skin_node(L_, i, j_, k_) - centre_) - radius_;
       if (d <= outer_) f |= kReached;
       if (d < o_.probe_radius) f |= kBlocked;
     }
@@ -130,6 +136,7 @@ class AtomMarks {
   const float radius_, outer_;
   const SquaredBounds reach_, probe_;
   const float inv_spacing_;
+  const int first_i_;  // the lattice's first x index on the global grid
   std::vector<std::uint8_t>& flags_;
   int j_ = 0, k_ = 0;
   float yz_ = 0;
@@ -159,18 +166,25 @@ std::vector<std::uint8_t> skin_mask(const SkinAtoms& atoms, const Lattice& L, co
   return mask;
 }
 
-PipsaSimilarity pipsa_similarity(const Structure& S, const ScalarAttribute& phi_S, const Structure& T,
+MoleculeSkin molecule_skin(const Structure& s, float spacing, const PipsaOptions& o) {
+  const SkinAtoms atoms = skin_atoms(s, RigidTransform::identity());
+  MoleculeSkin skin;
+  skin.lattice = skin_lattice(atoms, spacing, o);
+  skin.mask = skin_mask(atoms, skin.lattice, o);
+  return skin;
+}
+
+PipsaSimilarity pipsa_similarity(const Structure& S, const ScalarAttribute& phi_S, const MoleculeSkin& T_skin,
                                  const ScalarAttribute& phi_T, const RigidTransform& source_to_target,
-                                 float spacing, const PipsaOptions& o) {
-  const SkinAtoms s = skin_atoms(S, source_to_target), t = skin_atoms(T, RigidTransform::identity());
-  const Lattice L = union_lattice(s, t, spacing, o);
-  const std::vector<std::uint8_t> skin_S = skin_mask(s, L, o), skin_T = skin_mask(t, L, o);
+                                 const PipsaOptions& o) {
+  const Lattice& L = T_skin.lattice;
+  const std::vector<std::uint8_t> skin_S = skin_mask(skin_atoms(S, source_to_target), L, o);
   std::vector<Vec3> in_T, in_S;  // the region's nodes, in T's frame and in S's own frame
   for (int k = 0; k < L.nz; ++k)
     for (int j = 0; j < L.ny; ++j)
       for (int i = 0; i < L.nx; ++i)
-        if (skin_S[L.index(i, j, k)] && skin_T[L.index(i, j, k)]) {
-          in_T.push_back(L.node(i, j, k));
+        if (skin_S[L.index(i, j, k)] && T_skin.mask[L.index(i, j, k)]) {
+          in_T.push_back(skin_node(L, i, j, k));
           in_S.push_back(source_to_target.apply_inverse(in_T.back()));
         }
   std::vector<float> a, b;
@@ -189,6 +203,12 @@ PipsaSimilarity pipsa_similarity(const Structure& S, const ScalarAttribute& phi_
   r.SI = hodgkin_index(ka, kb, std::vector<double>(ka.size(), 1.0));
   r.ED = hodgkin_distance(r.SI);
   return r;
+}
+
+PipsaSimilarity pipsa_similarity(const Structure& S, const ScalarAttribute& phi_S, const Structure& T,
+                                 const ScalarAttribute& phi_T, const RigidTransform& source_to_target,
+                                 float spacing, const PipsaOptions& o) {
+  return pipsa_similarity(S, phi_S, molecule_skin(T, spacing, o), phi_T, source_to_target, o);
 }
 
 }  // namespace surfdiff

@@ -27,12 +27,25 @@ struct SkinAtoms {
 };
 SkinAtoms skin_atoms(const Structure& s, const RigidTransform& to_frame);
 
-// The lattice of this spacing (on spacing·ℤ³) that holds both molecules' skins.
-Lattice union_lattice(const SkinAtoms& a, const SkinAtoms& b, float spacing, const PipsaOptions& o);
+// The lattice of this spacing (on spacing·ℤ³) that holds the molecule's skin.
+Lattice skin_lattice(const SkinAtoms& atoms, float spacing, const PipsaOptions& o);
+
+// A lattice node's position as spacing·(global index) (origin = spacing·first index): the same
+// float value on every lattice of one spacing, so that a skin computed on one molecule's own
+// lattice holds for the nodes another lattice shares with it.
+Vec3 skin_node(const Lattice& lattice, int i, int j, int k);
 
 // 1 at every node x with probe ≤ min_i(|x − c_i| − r_i) ≤ probe + skin: outside every atom's
-// probe-accessible sphere and inside some atom's outer skin sphere.
+// probe-accessible sphere and inside some atom's outer skin sphere (x = skin_node(...)).
 std::vector<std::uint8_t> skin_mask(const SkinAtoms& atoms, const Lattice& lattice, const PipsaOptions& o);
+
+// One molecule's skin on its own skin_lattice, in its own frame: what a pair needs of its target
+// (a member keeps it, MemberProducts::pipsa_skin), so that a pair computes only its source's.
+struct MoleculeSkin {
+  Lattice lattice;
+  std::vector<std::uint8_t> mask;
+};
+MoleculeSkin molecule_skin(const Structure& s, float spacing, const PipsaOptions& o = {});
 
 struct PipsaSimilarity {
   double SI = 0, ED = 0;      // Hodgkin index 2·Σ φ_S·φ_T / Σ (φ_S² + φ_T²), distance sqrt(2 − 2·SI)
@@ -41,7 +54,13 @@ struct PipsaSimilarity {
 };
 
 // The source S is moved into T's frame by source_to_target; phi_S is sampled in S's own frame.
-// SI is NaN when no node is in both skins or both potentials vanish there.
+// The region is the nodes of T's skin lattice in both skins (all that both skins share), at the
+// lattice spacing of T_skin. SI is NaN when no node is in both skins or both potentials vanish
+// there.
+PipsaSimilarity pipsa_similarity(const Structure& S, const ScalarAttribute& phi_S, const MoleculeSkin& T_skin,
+                                 const ScalarAttribute& phi_T, const RigidTransform& source_to_target,
+                                 const PipsaOptions& o = {});
+// The same with T's skin computed here.
 PipsaSimilarity pipsa_similarity(const Structure& S, const ScalarAttribute& phi_S, const Structure& T,
                                  const ScalarAttribute& phi_T, const RigidTransform& source_to_target,
                                  float spacing, const PipsaOptions& o = {});

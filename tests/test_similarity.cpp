@@ -106,13 +106,13 @@ TEST(Similarity, SkinIsTheShellBetweenTheProbeAndSkinSurfaces) {
   SkinAtoms one;
   one.centres = {Vec3(0, 0, 0)};
   one.radii = {2.0f};
-  const Lattice L = union_lattice(one, one, 0.5f, {});
+  const Lattice L = skin_lattice(one, 0.5f, {});
   const std::vector<std::uint8_t> mask = skin_mask(one, L, {});
   std::size_t in = 0;
   for (int k = 0; k < L.nz; ++k)
     for (int j = 0; j < L.ny; ++j)
       for (int i = 0; i < L.nx; ++i) {
-        const float r = norm(L.node(i, j, k));
+        const float r = norm(skin_node(L, i, j, k));
         const bool inside = mask[L.index(i, j, k)];
         in += inside;
         if (std::fabs(r - 5.0f) > 1e-3f && std::fabs(r - 9.0f) > 1e-3f) {
@@ -137,7 +137,7 @@ std::vector<std::uint8_t> skin_mask_by_minimum(const SkinAtoms& atoms, const Lat
       for (int j = j0; j <= j1; ++j)
         for (int i = i0; i <= i1; ++i) {
           float& d = depth[L.index(i, j, k)];
-          d = std::min(d, norm(L.node(i, j, k) - atoms.centres[a]) - atoms.radii[a]);
+          d = std::min(d, norm(skin_node(L, i, j, k) - atoms.centres[a]) - atoms.radii[a]);
         }
   }
   std::vector<std::uint8_t> mask(L.voxels());
@@ -159,7 +159,7 @@ TEST(Similarity, SkinMaskEqualsTheNodeByNodeMinimumOnCalb) {
   thin.skin_thickness = 0.25f;
   for (const float spacing : {1.0f, 0.7f, 0.35f})
     for (const PipsaOptions& o : {PipsaOptions{}, thin}) {
-      const Lattice L = union_lattice(moved, still, spacing, o);
+      const Lattice L = skin_lattice(still, spacing, o);  // the target's, as pipsa_similarity uses it
       const std::vector<std::uint8_t> fast = skin_mask(moved, L, o), plain = skin_mask_by_minimum(moved, L, o);
       const std::size_t differ = std::inner_product(fast.begin(), fast.end(), plain.begin(), std::size_t(0),
                                                     std::plus<>(), std::not_equal_to<>());
