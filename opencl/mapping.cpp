@@ -1,6 +1,8 @@
 #include "opencl/mapping.hpp"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 
 #include "opencl/blocking_waits.hpp"
 #include "opencl/error.hpp"
@@ -91,7 +93,11 @@ cl_event MapWalk::start() {
             cl_int(grid_.nz), cl_float(schedule_.iso), cl_float(schedule_.initial_step),
             cl_float(schedule_.freeze_bound), frozen_, cl_uint(n_));
   ctx_.launch(init, n_, 64);
-  steps_ = ctx_.kernel("mapping.cl", "map_steps");
+  const int wanted = schedule_.vertices_per_item;
+  if (wanted < 0 || wanted > 2)
+    throw std::invalid_argument("MapSchedule::vertices_per_item must be 0, 1 or 2, not " + std::to_string(wanted));
+  per_item_ = wanted ? std::size_t(wanted) : (ctx_.device().gpu ? 1 : 2);
+  steps_ = ctx_.kernel("mapping.cl", per_item_ == 1 ? "map_steps" : "map_steps_x2");
   chunk_ = std::max(1, schedule_.check_every);
   phase_ = Phase::Walking;
   return read_frozen();
@@ -119,7 +125,7 @@ cl_event MapWalk::advance() {
   steps_.args(pos_, walk_, last_, state_, walkway_, cl_float(grid_.ox), cl_float(grid_.oy), cl_float(grid_.oz),
               cl_float(1.0f / grid_.spacing), cl_int(grid_.nx), cl_int(grid_.ny), cl_int(grid_.nz),
               cl_float(schedule_.iso), cl_float(schedule_.freeze_bound), cl_int(chunk_), frozen_, count);
-  ctx_.launch(steps_, n_, 64);
+  ctx_.launch(steps_, (n_ + per_item_ - 1) / per_item_, 64);
   taken_ += chunk_;
   ++run_.launches;
   return read_frozen();

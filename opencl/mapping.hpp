@@ -26,6 +26,9 @@ struct MapSchedule {
                                // runs twice as many steps as the one before (few launches
                                // for the stragglers).
   float iso = 0.5f;
+  // Vertices per work-item of the step kernel: 1 (map_steps, what a GPU gets) or 2
+  // (map_steps_x2, what a CPU gets: two walks to overlap per core); 0 picks by the device.
+  int vertices_per_item = 0;
 };
 
 // Per-vertex end state, as the kernels keep it.
@@ -80,6 +83,7 @@ private:
   std::vector<cl_int> state_host_;
   Buffer pos_, walk_, last_, state_, frozen_;
   Kernel steps_;
+  std::size_t per_item_ = 1;  // vertices per work-item of steps_
   cl_uint done_vertices_ = 0;
   int taken_ = 0, chunk_ = 0;
   enum class Phase { Idle, Walking, Reading, Done } phase_ = Phase::Idle;

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <memory>
 #include <string>
 
@@ -17,6 +18,7 @@
 #include "nodes/surface.hpp"
 #include "nodes/two_way_gvf.hpp"
 #include "opencl/context.hpp"
+#include "opencl/mapping.hpp"
 #include "test_support.hpp"
 
 using namespace surfdiff;
@@ -386,6 +388,34 @@ TEST(Mapping, RealProteinPairConvergesOntoTheTarget) {
   std::printf("[ map ] 1l2y model 1 → 10 at Δ=1: %zu vertices, %zu converged, %zu stalled, "
               "%d iterations (slowest), max end-to-level-set %.4f Å, max g %.2f Å\n",
               start.size(), converged, ref.stalled, ref.iterations, worst, g_max);
+}
+
+// Both step kernels on this device: map_steps (one vertex per work-item, what a GPU runs) and
+// map_steps_x2 (two, what a CPU runs), on a real pair with an odd vertex count (the last
+// work-item of map_steps_x2 holds one): the same end state bit for bit, and the serial walk's.
+TEST(Mapping, BothStepKernelsGiveTheSameWalkBitForBit) {
+  const ProteinPair p = protein_pair(trp_cage(1), trp_cage(10), 1.0f, nullptr);
+  std::vector<Vec3> start = p.surface_source.mesh.positions;
+  if (start.size() % 2 == 0) start.pop_back();
+  ASSERT_GT(start.size(), 500u);
+  DeviceWalk w = device_walk(start, p.field, p.target, MappingOptions{});
+  const ocl::Buffer walkway = device_walkway(*opencl(), p.field, p.target);
+  w.schedule.vertices_per_item = 1;
+  const ocl::MapRun one = ocl::deform_on_device(*opencl(), w.grid, walkway, w.xyz, w.schedule);
+  w.schedule.vertices_per_item = 2;
+  const ocl::MapRun two = ocl::deform_on_device(*opencl(), w.grid, walkway, w.xyz, w.schedule);
+  EXPECT_EQ(one.pos_g, two.pos_g);
+  EXPECT_EQ(one.status, two.status);
+  EXPECT_EQ(one.steps, two.steps);
+  EXPECT_EQ(one.crossings, two.crossings);
+  EXPECT_EQ(one.launches, two.launches);
+  const VertexPaths ref = deform_onto(start, p.field, p.target, MappingOptions{}, nullptr);
+  expect_same(ref, paths_from_run(start, one), 1.0f);
+  int most = 0;
+  for (int s : one.steps) most = std::max(most, s);
+  EXPECT_GT(most, 16) << "the walk should span more than one launch";
+  w.schedule.vertices_per_item = 3;
+  EXPECT_THROW(ocl::deform_on_device(*opencl(), w.grid, walkway, w.xyz, w.schedule), std::invalid_argument);
 }
 
 TEST(Mapping, RealProteinOntoItselfOnlyClosesTheGapToTheLevelSet) {

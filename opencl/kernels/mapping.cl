@@ -45,7 +45,7 @@ inline size_t node(int i, int j, int k, int nx, int ny) {
 }
 
 // Trilinear interpolation of all four channels at lattice coordinates (ux, uy, uz).
-inline float4 sample(__global const float4* f, float ux, float uy, float uz, int nx, int ny,
+__attribute__((always_inline)) inline float4 sample(__global const float4* f, float ux, float uy, float uz, int nx, int ny,
                      int nz) {
   int i, j, k;
   float fx, fy, fz;
@@ -139,61 +139,125 @@ __kernel void map_init(__global float4* pos, __global float2* walk, __global flo
   state[gid] = (int4)(0, status, 0, 0);
 }
 
+// One vertex's walk state, as the buffers hold it, and q = the sample at its position.
+typedef struct {
+  float4 p, m, q;
+  float2 w;
+  int4 s;
+} Walker;
+
+// One step of a moving vertex: the serial reference's loop body. Returns whether it still moves
+// (a vertex that stalls, is trapped, leaves the lattice or freezes gets its status and stops).
+__attribute__((always_inline)) inline bool walker_step(Walker* v, __global const float4* walkway,
+                                                       float ox, float oy, float oz,
+                                                       float inv_spacing, int nx, int ny, int nz,
+                                                       float iso, float freeze_bound) {
+  const float4 q = v->q;
+  const float len = sqrt(q.x * q.x + q.y * q.y + q.z * q.z);
+  if (!(len > 1e-20f)) {  // zero-length field: no move, no NaN
+    v->s.y = STATUS_STALLED;
+    return false;
+  }
+  const float dx = (q.x / len) * v->w.y, dy = (q.y / len) * v->w.y, dz = (q.z / len) * v->w.y;
+  if (v->m.w != 0.0f && dx * v->m.x + dy * v->m.y + dz * v->m.z < 0.0f) {
+    v->s.y = STATUS_TRAPPED;
+    return false;
+  }
+  v->p.x = v->p.x + dx * v->w.x;
+  v->p.y = v->p.y + dy * v->w.x;
+  v->p.z = v->p.z + dz * v->w.x;
+  v->p.w = v->p.w + ((v->s.x & 1) ? -v->w.x : v->w.x);
+  v->s.z += 1;
+  const float ux = (v->p.x - ox) * inv_spacing, uy = (v->p.y - oy) * inv_spacing,
+              uz = (v->p.z - oz) * inv_spacing;
+  if (!(ux >= 0.0f && uy >= 0.0f && uz >= 0.0f && ux <= (float)(nx - 1) && uy <= (float)(ny - 1) &&
+        uz <= (float)(nz - 1))) {
+    v->s.y = STATUS_OUTSIDE;
+    return false;
+  }
+  v->q = sample(walkway, ux, uy, uz, nx, ny, nz);
+  if ((v->q.w > iso) != (v->w.y < 0.0f)) {  // crossed reach's isosurface
+    v->w.y = -v->w.y;
+    v->w.x = v->w.x * 0.5f;
+    v->s.x += 1;
+    v->m.w = 0.0f;
+    if (v->w.x < freeze_bound) {
+      v->s.y = STATUS_FROZEN;
+      return false;
+    }
+  } else {
+    v->m = (float4)(dx, dy, dz, 1.0f);
+  }
+  return true;
+}
+
+// Vertex gid's state and its first sample; false (nothing loaded) when it does not move.
+__attribute__((always_inline)) inline bool walker_load(Walker* v, size_t gid, uint n,
+                                                       __global const float4* pos,
+                                                       __global const float2* walk,
+                                                       __global const float4* last,
+                                                       __global const int4* state,
+                                                       __global const float4* walkway, float ox,
+                                                       float oy, float oz, float inv_spacing,
+                                                       int nx, int ny, int nz) {
+  if (gid >= n) return false;
+  v->s = state[gid];
+  if (v->s.y != STATUS_MOVING) return false;
+  v->p = pos[gid];
+  v->w = walk[gid];
+  v->m = last[gid];
+  v->q = sample(walkway, (v->p.x - ox) * inv_spacing, (v->p.y - oy) * inv_spacing,
+                (v->p.z - oz) * inv_spacing, nx, ny, nz);
+  return true;
+}
+
+// Back into the buffers; a vertex that stopped in this launch counts once in *frozen.
+__attribute__((always_inline)) inline void walker_store(const Walker* v, size_t gid,
+                                                        __global float4* pos, __global float2* walk,
+                                                        __global float4* last, __global int4* state,
+                                                        __global uint* frozen) {
+  if (v->s.y != STATUS_MOVING) atomic_inc(frozen);
+  pos[gid] = v->p;
+  walk[gid] = v->w;
+  last[gid] = v->m;
+  state[gid] = v->s;
+}
+
 // Up to `count` steps for every moving vertex; a vertex that freezes, stalls, is trapped or
 // leaves the lattice increments *frozen once (the host stops launching when all n have).
+// One vertex per work-item: for GPUs.
 __kernel void map_steps(__global float4* pos, __global float2* walk, __global float4* last,
                         __global int4* state, __global const float4* walkway, float ox,
                         float oy, float oz, float inv_spacing, int nx, int ny, int nz, float iso,
                         float freeze_bound, int count, __global uint* frozen, uint n) {
   const size_t gid = get_global_id(0);
-  if (gid >= n) return;
-  int4 s = state[gid];
-  if (s.y != STATUS_MOVING) return;
-  float4 p = pos[gid];
-  float2 w = walk[gid];
-  float4 m = last[gid];
-  float4 q = sample(walkway, (p.x - ox) * inv_spacing, (p.y - oy) * inv_spacing,
-                    (p.z - oz) * inv_spacing, nx, ny, nz);
-  for (int t = 0; t < count; ++t) {
-    const float len = sqrt(q.x * q.x + q.y * q.y + q.z * q.z);
-    if (!(len > 1e-20f)) {  // zero-length field: no move, no NaN
-      s.y = STATUS_STALLED;
-      break;
-    }
-    const float dx = (q.x / len) * w.y, dy = (q.y / len) * w.y, dz = (q.z / len) * w.y;
-    if (m.w != 0.0f && dx * m.x + dy * m.y + dz * m.z < 0.0f) {
-      s.y = STATUS_TRAPPED;
-      break;
-    }
-    p.x = p.x + dx * w.x;
-    p.y = p.y + dy * w.x;
-    p.z = p.z + dz * w.x;
-    p.w = p.w + ((s.x & 1) ? -w.x : w.x);
-    s.z += 1;
-    const float ux = (p.x - ox) * inv_spacing, uy = (p.y - oy) * inv_spacing,
-                uz = (p.z - oz) * inv_spacing;
-    if (!(ux >= 0.0f && uy >= 0.0f && uz >= 0.0f && ux <= (float)(nx - 1) &&
-          uy <= (float)(ny - 1) && uz <= (float)(nz - 1))) {
-      s.y = STATUS_OUTSIDE;
-      break;
-    }
-    q = sample(walkway, ux, uy, uz, nx, ny, nz);
-    if ((q.w > iso) != (w.y < 0.0f)) {  // crossed reach's isosurface
-      w.y = -w.y;
-      w.x = w.x * 0.5f;
-      s.x += 1;
-      m.w = 0.0f;
-      if (w.x < freeze_bound) {
-        s.y = STATUS_FROZEN;
-        break;
-      }
-    } else {
-      m = (float4)(dx, dy, dz, 1.0f);
-    }
-  }
-  if (s.y != STATUS_MOVING) atomic_inc(frozen);
-  pos[gid] = p;
-  walk[gid] = w;
-  last[gid] = m;
-  state[gid] = s;
+  Walker v;
+  if (!walker_load(&v, gid, n, pos, walk, last, state, walkway, ox, oy, oz, inv_spacing, nx, ny, nz))
+    return;
+  for (int t = 0; t < count; ++t)
+    if (!walker_step(&v, walkway, ox, oy, oz, inv_spacing, nx, ny, nz, iso, freeze_bound)) break;
+  walker_store(&v, gid, pos, walk, last, state, frozen);
+}
+
+// map_steps with two consecutive vertices per work-item, stepped in turn: a CPU runs a
+// work-item's steps one after another, each waiting on the last (a square root, divisions, a
+// trilinear sample), and a second independent walk gives it work to overlap (TIM 17x17 on PoCL:
+// 1.13x pairs/s with two, 1.12x with four, 1.03x with eight). Each vertex's arithmetic is
+// map_steps', so the results are the same bit for bit.
+__kernel void map_steps_x2(__global float4* pos, __global float2* walk, __global float4* last,
+                           __global int4* state, __global const float4* walkway, float ox,
+                           float oy, float oz, float inv_spacing, int nx, int ny, int nz, float iso,
+                           float freeze_bound, int count, __global uint* frozen, uint n) {
+  const size_t first = 2 * get_global_id(0);
+  Walker v[2];
+  bool moving[2], loaded[2];
+  for (int r = 0; r < 2; ++r)
+    moving[r] = loaded[r] = walker_load(&v[r], first + r, n, pos, walk, last, state, walkway, ox, oy,
+                                        oz, inv_spacing, nx, ny, nz);
+  for (int t = 0; t < count && (moving[0] || moving[1]); ++t)
+    for (int r = 0; r < 2; ++r)
+      if (moving[r])
+        moving[r] = walker_step(&v[r], walkway, ox, oy, oz, inv_spacing, nx, ny, nz, iso, freeze_bound);
+  for (int r = 0; r < 2; ++r)
+    if (loaded[r]) walker_store(&v[r], first + r, pos, walk, last, state, frozen);
 }
