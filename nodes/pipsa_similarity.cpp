@@ -78,7 +78,7 @@ Span chord(float bound, float yz, float cx, float inv_spacing) {
 }
 
 // One atom's marks on the lattice: whole spans where its spheres certainly hold a row's nodes,
-// the exact test on the few nodes within a node of either sphere's surface.
+// the exact test on the few nodes within rounding of either sphere's surface.
 class AtomMarks {
  public:
   AtomMarks(const Lattice& L, const PipsaOptions& o, Vec3 centre, float radius, std::vector<std::uint8_t>& flags)

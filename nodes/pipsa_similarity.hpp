@@ -55,8 +55,8 @@ struct PipsaSimilarity {
 
 // The source S is moved into T's frame by source_to_target; phi_S is sampled in S's own frame.
 // The region is the nodes of T's skin lattice in both skins (all that both skins share), at the
-// lattice spacing of T_skin. SI is NaN when no node is in both skins or both potentials vanish
-// there.
+// lattice spacing of T_skin, which must have been made with the same options o. SI is NaN when
+// no node is in both skins or both potentials vanish there.
 PipsaSimilarity pipsa_similarity(const Structure& S, const ScalarAttribute& phi_S, const MoleculeSkin& T_skin,
                                  const ScalarAttribute& phi_T, const RigidTransform& source_to_target,
                                  const PipsaOptions& o = {});
