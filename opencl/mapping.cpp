@@ -97,7 +97,7 @@ cl_event MapWalk::start() {
   if (wanted < 0 || wanted > 2)
     throw std::invalid_argument("MapSchedule::vertices_per_item must be 0, 1 or 2, not " + std::to_string(wanted));
   per_item_ = wanted ? std::size_t(wanted) : (ctx_.device().gpu ? 1 : 2);
-  steps_ = ctx_.kernel("mapping.cl", per_item_ == 1 ? "map_steps" : "map_steps_x2");
+  steps_ = per_item_ == 1 ? ctx_.kernel("mapping.cl", "map_steps") : ctx_.kernel("mapping.cl", "map_steps_x2");
   chunk_ = std::max(1, schedule_.check_every);
   phase_ = Phase::Walking;
   return read_frozen();
