@@ -84,13 +84,15 @@ class AtomMarks {
   AtomMarks(const Lattice& L, const PipsaOptions& o, Vec3 centre, float radius, std::vector<std::uint8_t>& flags)
       : L_(L), o_(o), centre_(centre), radius_(radius), outer_(o.probe_radius + o.skin_thickness),
         reach_(radius + outer_), probe_(radius + o.probe_radius), inv_spacing_(1 / L.spacing),
-        first_i_(int(std::lround(L.origin.x / L.spacing))), flags_(flags) {}
+        first_i_(int(std::lround(L.origin.x / L.spacing))), first_j_(int(std::lround(L.origin.y / L.spacing))),
+        first_k_(int(std::lround(L.origin.z / L.spacing))), flags_(flags) {}
 
   // Row (j, k) of the atom's cube, whose columns are first..last.
   void row(int j, int k, int first, int last) {
     j_ = j, k_ = k;
-    const Vec3 d = skin_node(L_, 0, j, k) - centre_;
-    yz_ = d.y * d.y + d.z * d.z;
+    // skin_node()'s y and z, with the lattice's first indices worked out once per atom.
+    const float dy = float(first_j_ + j) * L_.spacing - centre_.y, dz = float(first_k_ + k) * L_.spacing - centre_.z;
+    yz_ = dy * dy + dz * dz;
     const float cx = centre_.x * inv_spacing_ - float(first_i_);
     const Span possible = chord(reach_.outside, yz_, cx, inv_spacing_).within(first, last);
     if (possible.lo > possible.hi) return;
@@ -136,7 +138,7 @@ class AtomMarks {
   const float radius_, outer_;
   const SquaredBounds reach_, probe_;
   const float inv_spacing_;
-  const int first_i_;  // the lattice's first x index on the global grid
+  const int first_i_, first_j_, first_k_;  // the lattice's first indices on the global grid
   std::vector<std::uint8_t>& flags_;
   int j_ = 0, k_ = 0;
   float yz_ = 0;
