@@ -71,7 +71,8 @@ int run_surface(const Args& a) {
   const Lattice& lattice = m.density.field.lattice;
 
   write_ply(a.output, surface_ply(m, a, members.size()));
-  if (!a.vdb.empty()) write_vdb(m.density, a.vdb);
+  const SparseDensity sparse = sparse_density(m.density);
+  if (!a.vdb.empty()) write_vdb(sparse, a.vdb);
 
   const MeshTopology topo = mesh_topology(surface.mesh);
   if (m.from_pdb2pqr) std::printf("%s: %s\n", s.label.c_str(), summary(m.pdb2pqr).c_str());
@@ -80,7 +81,7 @@ int run_surface(const Args& a) {
               ctx->device().name.c_str());
   std::printf("#Vox %zu (%d x %d x %d, spacing %.3f A; %zu stored in the OpenVDB grid)\n",
               lattice.voxels(), lattice.nx, lattice.ny, lattice.nz, lattice.spacing,
-              m.density.vdb_active_voxels);
+              sparse.active_voxels);
   std::printf("#V %zu  #triangles %zu  area %.1f A^2  components %d  genus %d\n",
               surface.mesh.positions.size(), surface.mesh.triangles.size(), surface_area(surface.mesh),
               topo.components, topo.genus());

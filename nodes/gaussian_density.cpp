@@ -225,26 +225,6 @@ void check_budget(const Lattice& lattice, const DensityOptions& o) {
                                          std::to_string(o.max_voxels) + "; raise --max-voxels");
 }
 
-// The sparse OpenVDB copy of the dense values: zero (beyond every cut-off) is the background.
-void add_vdb(Density& d) {
-  const Lattice& lattice = d.field.lattice;
-  openvdb::initialize();
-  auto vdb = std::make_shared<VdbDensity>();
-  vdb->grid = openvdb::FloatGrid::create(0.0f);
-  vdb->grid->setName("density");
-  vdb->grid->setGridClass(openvdb::GRID_FOG_VOLUME);
-  openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(lattice.spacing);
-  xf->postTranslate(openvdb::Vec3d(lattice.origin.x, lattice.origin.y, lattice.origin.z));
-  vdb->grid->setTransform(xf);
-  const openvdb::CoordBBox box(openvdb::Coord(0, 0, 0),
-                               openvdb::Coord(lattice.nx - 1, lattice.ny - 1, lattice.nz - 1));
-  // Our values are x fastest: OpenVDB's LayoutXYZ.
-  openvdb::tools::Dense<float, openvdb::tools::LayoutXYZ> dense(box, d.field.values.data());
-  openvdb::tools::copyFromDense(dense, *vdb->grid, 0.0f);
-  d.vdb_active_voxels = vdb->grid->activeVoxelCount();
-  d.vdb = std::move(vdb);
-}
-
 }  // namespace
 
 DensityPending::DensityPending() = default;
@@ -268,9 +248,7 @@ std::unique_ptr<DensityPending> enqueue_gaussian_density(const std::vector<Densi
 
 Density finish_gaussian_density(DensityPending& pending) {
   pending.commands.reset();
-  Density d = std::move(pending.density);
-  add_vdb(d);
-  return d;
+  return std::move(pending.density);
 }
 
 Density gaussian_density(const std::vector<DensityAtom>& atoms, const Lattice& lattice,
@@ -287,14 +265,34 @@ Density gaussian_density(const std::vector<DensityAtom>& atoms, const Lattice& l
   d.field.values.assign(lattice.voxels(), 0.0f);
   gather_serial(brick_atoms(atoms, lattice, o.cutoff_sigma), lattice, 0.5f * o.cutoff_sigma * o.cutoff_sigma,
                 d.field.values);
-  add_vdb(d);
   return d;
 }
 
-void write_vdb(const Density& d, const std::string& path) {
-  if (!d.vdb) throw InputError(path, "no density grid to write");
+SparseDensity sparse_density(const Density& d) {
+  const Lattice& lattice = d.field.lattice;
+  openvdb::initialize();
+  auto vdb = std::make_shared<VdbDensity>();
+  vdb->grid = openvdb::FloatGrid::create(0.0f);
+  vdb->grid->setName("density");
+  vdb->grid->setGridClass(openvdb::GRID_FOG_VOLUME);
+  openvdb::math::Transform::Ptr xf = openvdb::math::Transform::createLinearTransform(lattice.spacing);
+  xf->postTranslate(openvdb::Vec3d(lattice.origin.x, lattice.origin.y, lattice.origin.z));
+  vdb->grid->setTransform(xf);
+  const openvdb::CoordBBox box(openvdb::Coord(0, 0, 0),
+                               openvdb::Coord(lattice.nx - 1, lattice.ny - 1, lattice.nz - 1));
+  // Our values are x fastest: OpenVDB's LayoutXYZ.
+  openvdb::tools::Dense<const float, openvdb::tools::LayoutXYZ> dense(box, d.field.values.data());
+  openvdb::tools::copyFromDense(dense, *vdb->grid, 0.0f);
+  SparseDensity s;
+  s.active_voxels = vdb->grid->activeVoxelCount();
+  s.grid = std::move(vdb);
+  return s;
+}
+
+void write_vdb(const SparseDensity& d, const std::string& path) {
+  if (!d.grid) throw InputError(path, "no density grid to write");
   openvdb::io::File file(path);
-  openvdb::GridPtrVec grids{d.vdb->grid};
+  openvdb::GridPtrVec grids{d.grid->grid};
   file.write(grids);
   file.close();
 }

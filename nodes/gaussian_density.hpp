@@ -48,10 +48,17 @@ Lattice union_lattice(const Lattice& a, const Lattice& b);
 struct VdbDensity;  // the OpenVDB FloatGrid (see nodes/vdb_density.hpp)
 
 struct Density {
-  ScalarField field;                        // dense copy for the kernels and extraction
-  std::shared_ptr<const VdbDensity> vdb;    // sparse openvdb::FloatGrid with the same values
-  std::size_t vdb_active_voxels = 0;        // voxels the sparse grid stores (ρ > 0 within cut-off)
+  ScalarField field;  // the values the kernels, the extraction and the pairs read
 };
+
+// The density as a sparse openvdb::FloatGrid (named "density", zero beyond every cut-off the
+// background), made from the dense values when asked for: `surface --vdb` writes one, while a
+// member held for an ensemble's pairs does not carry it (about 1 MB of a 7 MB member at 1 Å).
+struct SparseDensity {
+  std::shared_ptr<const VdbDensity> grid;
+  std::size_t active_voxels = 0;  // voxels the grid stores (ρ > 0 within cut-off)
+};
+SparseDensity sparse_density(const Density& d);
 
 // ρ(x) = Σ exp(−|x − x_i|² / (2σ_i²)) at every node of `lattice`. With ctx the sum runs as an
 // OpenCL kernel, without it in plain serial C++ (the reference).
@@ -75,7 +82,7 @@ std::unique_ptr<DensityPending> enqueue_gaussian_density(const std::vector<Densi
                                                          const ocl::Context& ctx);
 Density finish_gaussian_density(DensityPending& pending);
 
-// Writes the density's OpenVDB grid (named "density") to a .vdb file.
-void write_vdb(const Density& d, const std::string& path);
+// Writes the OpenVDB grid to a .vdb file.
+void write_vdb(const SparseDensity& d, const std::string& path);
 
 }  // namespace surfdiff

@@ -31,6 +31,8 @@ foreach(src IN LISTS SURFDIFF_TESTS)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endforeach()
+# It reads a written .vdb file back with OpenVDB itself.
+target_link_libraries(test_gaussian_density PRIVATE OpenVDB::openvdb)
 
 # pytest files (tests/python/test_*.py), one ctest test each. test_mapped_files.py needs only the
 # CLI; the others import the module, so they run where it is built (not in the sanitized build).

@@ -8,6 +8,7 @@
 #include "nodes/gaussian_density.hpp"
 #include "nodes/marching_tetrahedra.hpp"
 #include "nodes/structure.hpp"
+#include "nodes/vdb_density.hpp"
 #include "opencl/context.hpp"
 #include "test_support.hpp"
 
@@ -54,11 +55,49 @@ TEST(GaussianDensity, OpenCLAgreesWithTheSerialReferenceOnCALB) {
   }
   EXPECT_GT(peak, 1.0f);  // overlapping atoms
   EXPECT_LT(worst, 1e-5f * peak);
-  // The OpenVDB grid stores the non-zero voxels only.
-  EXPECT_GT(cl.vdb_active_voxels, 0u);
-  EXPECT_LT(cl.vdb_active_voxels, l.voxels());
+  // The OpenVDB grid stores the non-zero voxels only, with their values.
+  const SparseDensity sparse = sparse_density(cl);
+  EXPECT_GT(sparse.active_voxels, 0u);
+  EXPECT_LT(sparse.active_voxels, l.voxels());
+  std::size_t nonzero = 0;
+  for (float v : cl.field.values) nonzero += v != 0.0f;
+  EXPECT_EQ(sparse.active_voxels, nonzero);
   std::printf("1tca @1.0 A: %d x %d x %d = %zu voxels, %zu stored in the VDB grid\n", l.nx, l.ny,
-              l.nz, l.voxels(), cl.vdb_active_voxels);
+              l.nz, l.voxels(), sparse.active_voxels);
+}
+
+// `surface --vdb`: the grid is made from the dense values when asked for, and the file OpenVDB
+// reads back holds every non-zero value at its node, in the lattice's frame.
+TEST(GaussianDensity, VdbFileHoldsEveryNonZeroValue) {
+  const auto members = read_structures(test::data("zinc_fingers/1znf.pdb"));
+  DensityOptions o;
+  o.spacing = 1.0f;
+  const auto atoms = density_atoms(members.at(0), o);
+  const Density d = gaussian_density(atoms, density_lattice(atoms, o), o, nullptr);
+  const std::string path = test::scratch_dir("vdb_file") + "/density.vdb";
+  write_vdb(sparse_density(d), path);
+  openvdb::io::File file(path);
+  file.open();
+  const openvdb::FloatGrid::Ptr grid = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid("density"));
+  file.close();
+  ASSERT_TRUE(grid);
+  const Lattice& l = d.field.lattice;
+  const openvdb::Vec3d origin = grid->indexToWorld(openvdb::Vec3d(0, 0, 0));
+  EXPECT_NEAR(origin.x(), l.origin.x, 1e-5);
+  EXPECT_NEAR(origin.z(), l.origin.z, 1e-5);
+  EXPECT_NEAR(grid->voxelSize().x(), l.spacing, 1e-6);
+  const openvdb::FloatGrid::ConstAccessor at = grid->getConstAccessor();
+  std::size_t nonzero = 0, wrong = 0;
+  for (int k = 0; k < l.nz; ++k)
+    for (int j = 0; j < l.ny; ++j)
+      for (int i = 0; i < l.nx; ++i) {
+        const float v = d.field.values[std::size_t(i) + std::size_t(l.nx) * (j + std::size_t(l.ny) * k)];
+        nonzero += v != 0.0f;
+        wrong += at.getValue(openvdb::Coord(i, j, k)) != v;
+      }
+  EXPECT_GT(nonzero, 1000u);
+  EXPECT_EQ(grid->activeVoxelCount(), nonzero);
+  EXPECT_EQ(wrong, 0u);
 }
 
 TEST(GaussianDensity, CutoffBeyondFourSigmaBarelyMovesTheSurface) {
