@@ -134,10 +134,15 @@ SequenceAlignment align_sequences(const std::string& a, const std::string& b, co
     if (y_ > v) { v = y_; from = 2; }
     return v;
   };
+  // Each residue's BLOSUM62 row/column once, not per cell (the lookup upper-cases and searches).
+  std::vector<int> row_a(static_cast<std::size_t>(n)), column_b(static_cast<std::size_t>(m));
+  for (int i = 0; i < n; ++i) row_a[std::size_t(i)] = blosum_index(a[std::size_t(i)]);
+  for (int j = 0; j < m; ++j) column_b[std::size_t(j)] = blosum_index(b[std::size_t(j)]);
   for (int i = 1; i <= n; ++i) {
+    const signed char* scores = kBlosum62[row_a[std::size_t(i - 1)]];
     for (int j = 1; j <= m; ++j) {
       const std::size_t c = at(i, j), d = at(i - 1, j - 1), u = at(i - 1, j), l = at(i, j - 1);
-      M[c] = blosum62(a[i - 1], b[j - 1]) + best3(M[d], X[d], Y[d], fromM[c]);
+      M[c] = scores[column_b[std::size_t(j - 1)]] + best3(M[d], X[d], Y[d], fromM[c]);
       X[c] = best3(M[u] - o.gap_open, X[u] - o.gap_extend, Y[u] - o.gap_open, fromX[c]);
       Y[c] = best3(M[l] - o.gap_open, X[l] - o.gap_open, Y[l] - o.gap_extend, fromY[c]);
     }
