@@ -42,8 +42,9 @@ for i in range(len(rows)):
     j = max(0, i - 10)
     if t[i] > t[j]:
         rate_t.append(t[i]); rate.append((pairs[i] - pairs[j]) / (t[i] - t[j]))
-# the member cache fills once every frame has been computed: 10 % of the pairs in
-filled = [r for r in rows if r[1] >= 0.1 * max(pairs)]
+# RSS once the member cache has filled: over the run's last three quarters (the members are
+# computed ahead of the pairs that use them, in the first 100-130 s of a 400-470 s run here)
+filled = [r for r in rows if r[0] >= 0.25 * t[-1]]
 flat = [r[2] for r in filled]
 med = statistics.median(flat)
 spread = (min(flat) / med - 1, max(flat) / med - 1)
@@ -59,6 +60,7 @@ ax[1].set_xlabel("time (s)")
 fig.tight_layout()
 fig.savefig(out + "/xtc_run.png", dpi=100)
 print(f"wall {s['wall_s']:.1f} s, {s['pairs_per_s']:.2f} pairs/s, peak RSS {s['peak_rss_mb']:.0f} MB; "
-      f"RSS after the cache filled: median {med:.0f} MB, {100*spread[0]:+.1f} % / {100*spread[1]:+.1f} %")
+      f"RSS over the last three quarters (t >= {filled[0][0]:.0f} s): median {med:.0f} MB, "
+      f"{100*spread[0]:+.1f} % / {100*spread[1]:+.1f} %")
 print(f"plot: {out}/xtc_run.png")
 PY
