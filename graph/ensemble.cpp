@@ -58,8 +58,10 @@ double estimate_member_mb(const Structure& s, const DensityOptions& o) {
   const float pad = 2 * (2.0f + o.padding_voxels * o.spacing);
   const double voxels = double((hi.x - lo.x + pad) / o.spacing) * ((hi.y - lo.y + pad) / o.spacing) *
                         ((hi.z - lo.z + pad) / o.spacing);
-  // dense ρ, the OpenVDB copy (~1/4 of the box), the active mask, mesh (~Δ⁻² per Å² of surface)
-  return voxels * (4 + 2 + 1) / 1e6 + 8.0;
+  // dense ρ (4 B) and the active mask (1 B) per voxel, 2 B per voxel for the heap around them,
+  // 8 MB for the mesh and the atoms. An XTC frame of 1m40 at 1 Å (372k voxels, 38.7k vertices,
+  // 4061 atoms) allocates 6.0 MB and adds about 11 MB to the RSS of a run that caches it.
+  return voxels * (4 + 1 + 2) / 1e6 + 8.0;
 }
 
 double estimate_pair_mb(const Structure& s, const DensityOptions& o) {

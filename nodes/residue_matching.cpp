@@ -83,8 +83,18 @@ char one_letter_code(const std::string& residue_name) {
 std::vector<PolymerResidue> polymer_residues(const Structure& s) {
   std::vector<PolymerResidue> out;
   std::map<std::tuple<std::string, int, char, std::string>, int> index;
+  const Atom* previous = nullptr;  // the atom before, and the residue it went to (-1: none)
+  int previous_residue = -1;
   for (int i = 0; i < int(s.atoms.size()); ++i) {
     const Atom& a = s.atoms[i];
+    // An atom of the residue before it (the usual case): the same key, so the same outcome.
+    if (previous && a.seqid == previous->seqid && a.icode == previous->icode && a.chain == previous->chain &&
+        a.residue == previous->residue) {
+      if (previous_residue >= 0) out[std::size_t(previous_residue)].atoms.push_back(i);
+      continue;
+    }
+    previous = &a;
+    previous_residue = -1;
     const char code = one_letter_code(a.residue);
     if (code == '\0') continue;
     const auto key = std::make_tuple(a.chain, a.seqid, a.icode, a.residue);
@@ -100,6 +110,7 @@ std::vector<PolymerResidue> polymer_residues(const Structure& s) {
       out.push_back(std::move(r));
     }
     out[it->second].atoms.push_back(i);
+    previous_residue = it->second;
   }
   return out;
 }
