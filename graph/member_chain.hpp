@@ -31,8 +31,8 @@ void member_input(MemberDraft& d, const Structure& s, const PairOptions& o, cons
 // for a caller that sets a member's potential itself.
 void attach_pipsa_skin(MemberProducts& m, const PairOptions& o);
 
-// Host, once d.m.density holds the density (or d.density has completed: its VDB copy is made
-// here, in t_vol): marching tetrahedra and the regularisation's plan, in t_mesh. An empty
+// Host, once d.m.density holds the density (or d.density has completed: its values are taken
+// over here, in t_vol): marching tetrahedra and the regularisation's plan, in t_mesh. An empty
 // surface is an InputError naming the structure's file.
 void member_surface(MemberDraft& d, const PairOptions& o);
 

@@ -1,4 +1,5 @@
-// Gaussian ("meta ball") density of a molecule on a lattice (SPEC.md §3), kept as an OpenVDB grid.
+// Gaussian ("meta ball") density of a molecule on a lattice (SPEC.md §3), kept dense; its
+// sparse OpenVDB grid is made on request (sparse_density).
 #pragma once
 
 #include <memory>
