@@ -32,11 +32,25 @@ Lattice skin_lattice(const SkinAtoms& atoms, float spacing, const PipsaOptions& 
   return Lattice::covering(lo, hi, spacing, r_max + o.probe_radius + o.skin_thickness + spacing);
 }
 
-Vec3 skin_node(const Lattice& L, int i, int j, int k) {
-  const float s = L.spacing;
-  return Vec3(float(int(std::lround(L.origin.x / s)) + i) * s, float(int(std::lround(L.origin.y / s)) + j) * s,
-              float(int(std::lround(L.origin.z / s)) + k) * s);
-}
+namespace {
+
+// A skin lattice's nodes on the global grid of its spacing: node (i, j, k) is at spacing ×
+// (first + index) on each axis, the lattice's first indices rounded from its origin once.
+struct SkinGrid {
+  explicit SkinGrid(const Lattice& L)
+      : s(L.spacing), i0(int(std::lround(L.origin.x / s))), j0(int(std::lround(L.origin.y / s))),
+        k0(int(std::lround(L.origin.z / s))) {}
+  float x(int i) const { return float(i0 + i) * s; }
+  float y(int j) const { return float(j0 + j) * s; }
+  float z(int k) const { return float(k0 + k) * s; }
+  Vec3 node(int i, int j, int k) const { return Vec3(x(i), y(j), z(k)); }
+  float s;
+  int i0, j0, k0;
+};
+
+}  // namespace
+
+Vec3 skin_node(const Lattice& L, int i, int j, int k) { return SkinGrid(L).node(i, j, k); }
 
 namespace {
 
@@ -83,17 +97,15 @@ class AtomMarks {
  public:
   AtomMarks(const Lattice& L, const PipsaOptions& o, Vec3 centre, float radius, std::vector<std::uint8_t>& flags)
       : L_(L), o_(o), centre_(centre), radius_(radius), outer_(o.probe_radius + o.skin_thickness),
-        reach_(radius + outer_), probe_(radius + o.probe_radius), inv_spacing_(1 / L.spacing),
-        first_i_(int(std::lround(L.origin.x / L.spacing))), first_j_(int(std::lround(L.origin.y / L.spacing))),
-        first_k_(int(std::lround(L.origin.z / L.spacing))), flags_(flags) {}
+        reach_(radius + outer_), probe_(radius + o.probe_radius), inv_spacing_(1 / L.spacing), grid_(L),
+        flags_(flags) {}
 
   // Row (j, k) of the atom's cube, whose columns are first..last.
   void row(int j, int k, int first, int last) {
     j_ = j, k_ = k;
-    // skin_node()'s y and z, with the lattice's first indices worked out once per atom.
-    const float dy = float(first_j_ + j) * L_.spacing - centre_.y, dz = float(first_k_ + k) * L_.spacing - centre_.z;
+    const float dy = grid_.y(j) - centre_.y, dz = grid_.z(k) - centre_.z;
     yz_ = dy * dy + dz * dz;
-    const float cx = centre_.x * inv_spacing_ - float(first_i_);
+    const float cx = centre_.x * inv_spacing_ - float(grid_.i0);
     const Span possible = chord(reach_.outside, yz_, cx, inv_spacing_).within(first, last);
     if (possible.lo > possible.hi) return;
     const Span reached = chord(reach_.inside, yz_, cx, inv_spacing_).within(possible.lo, possible.hi);
@@ -117,7 +129,7 @@ class AtomMarks {
     for (int i = std::max(inner.hi + 1, outer.lo); i <= outer.hi; ++i) test(i);
   }
   void test(int i) {
-    const float dx = float(first_i_ + i) * L_.spacing - centre_.x;
+    const float dx = grid_.x(i) - centre_.x;
     const float q = dx * dx + yz_;
     if (q > reach_.outside) return;
     std::uint8_t& f = flags_[L_.index(i, j_, k_)];
@@ -126,7 +138,7 @@ class AtomMarks {
     } else if (q < probe_.inside) {
       f |= kBlocked;
     } else {
-      const float d = norm(skin_node(L_, i, j_, k_) - centre_) - radius_;
+      const float d = norm(grid_.node(i, j_, k_) - centre_) - radius_;
       if (d <= outer_) f |= kReached;
       if (d < o_.probe_radius) f |= kBlocked;
     }
@@ -138,7 +150,7 @@ class AtomMarks {
   const float radius_, outer_;
   const SquaredBounds reach_, probe_;
   const float inv_spacing_;
-  const int first_i_, first_j_, first_k_;  // the lattice's first indices on the global grid
+  const SkinGrid grid_;
   std::vector<std::uint8_t>& flags_;
   int j_ = 0, k_ = 0;
   float yz_ = 0;
@@ -182,11 +194,12 @@ PipsaSimilarity pipsa_similarity(const Structure& S, const ScalarAttribute& phi_
   const Lattice& L = T_skin.lattice;
   const std::vector<std::uint8_t> skin_S = skin_mask(skin_atoms(S, source_to_target), L, o);
   std::vector<Vec3> in_T, in_S;  // the region's nodes, in T's frame and in S's own frame
+  const SkinGrid grid(L);
   for (int k = 0; k < L.nz; ++k)
     for (int j = 0; j < L.ny; ++j)
       for (int i = 0; i < L.nx; ++i)
         if (skin_S[L.index(i, j, k)] && T_skin.mask[L.index(i, j, k)]) {
-          in_T.push_back(skin_node(L, i, j, k));
+          in_T.push_back(grid.node(i, j, k));
           in_S.push_back(source_to_target.apply_inverse(in_T.back()));
         }
   std::vector<float> a, b;

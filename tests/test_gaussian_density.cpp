@@ -91,7 +91,7 @@ TEST(GaussianDensity, VdbFileHoldsEveryNonZeroValue) {
   for (int k = 0; k < l.nz; ++k)
     for (int j = 0; j < l.ny; ++j)
       for (int i = 0; i < l.nx; ++i) {
-        const float v = d.field.values[std::size_t(i) + std::size_t(l.nx) * (j + std::size_t(l.ny) * k)];
+        const float v = d.field.values[l.index(i, j, k)];
         nonzero += v != 0.0f;
         wrong += at.getValue(openvdb::Coord(i, j, k)) != v;
       }
