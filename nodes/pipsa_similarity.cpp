@@ -4,6 +4,7 @@
 #include <climits>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "nodes/descriptors.hpp"
 
@@ -100,21 +101,29 @@ class AtomMarks {
         reach_(radius + outer_), probe_(radius + o.probe_radius), inv_spacing_(1 / L.spacing), grid_(L),
         flags_(flags) {}
 
-  // Row (j, k) of the atom's cube, whose columns are first..last.
-  void row(int j, int k, int first, int last) {
+  // Row (j, k) of the atom's cube, whose columns are first..last; only the nodes of `runs` (runs
+  // of the row, in order) are marked.
+  void row(int j, int k, int first, int last, const Span* runs, const Span* runs_end) {
     j_ = j, k_ = k;
     const float dy = grid_.y(j) - centre_.y, dz = grid_.z(k) - centre_.z;
     yz_ = dy * dy + dz * dz;
     const float cx = centre_.x * inv_spacing_ - float(grid_.i0);
     const Span possible = chord(reach_.outside, yz_, cx, inv_spacing_).within(first, last);
     if (possible.lo > possible.hi) return;
-    const Span reached = chord(reach_.inside, yz_, cx, inv_spacing_).within(possible.lo, possible.hi);
-    mark(reached, kReached);
-    test_outside(possible, reached);
-    const Span may_block = chord(probe_.outside, yz_, cx, inv_spacing_).within(possible.lo, possible.hi);
-    const Span blocked = chord(probe_.inside, yz_, cx, inv_spacing_).within(may_block.lo, may_block.hi);
-    mark(blocked, kBlocked);
-    test_outside(may_block, blocked);
+    const Span reached = chord(reach_.inside, yz_, cx, inv_spacing_);
+    const Span may_block = chord(probe_.outside, yz_, cx, inv_spacing_);
+    const Span blocked = chord(probe_.inside, yz_, cx, inv_spacing_);
+    for (const Span* run = runs; run != runs_end; ++run) {
+      const Span part = possible.within(run->lo, run->hi);
+      if (part.lo > part.hi) continue;
+      const Span part_reached = reached.within(part.lo, part.hi);
+      mark(part_reached, kReached);
+      test_outside(part, part_reached);
+      const Span part_may_block = may_block.within(part.lo, part.hi);
+      const Span part_blocked = blocked.within(part_may_block.lo, part_may_block.hi);
+      mark(part_blocked, kBlocked);
+      test_outside(part_may_block, part_blocked);
+    }
   }
 
  private:
@@ -156,13 +165,40 @@ class AtomMarks {
   float yz_ = 0;
 };
 
-}  // namespace
+// The runs of non-zero nodes of every lattice row (rows j fastest, then k), or each row whole.
+struct RowRuns {
+  std::vector<std::size_t> first;  // per row, and one past the last row: into spans
+  std::vector<Span> spans;
 
-// The mask is min_a(|x − c_a| − r_a) ∈ [probe, outer] over the nodes of each atom's cube, i.e.
-// some atom reaches x within outer and none within probe. Each atom marks its spheres row by
-// row (AtomMarks); only nodes within rounding of a sphere's surface evaluate |x − c| − r, the
-// same float expression as a node-by-node minimum, so the mask is the same bit for bit.
-std::vector<std::uint8_t> skin_mask(const SkinAtoms& atoms, const Lattice& L, const PipsaOptions& o) {
+  RowRuns(const Lattice& L, const std::vector<std::uint8_t>* within) {
+    const std::size_t rows = std::size_t(L.ny) * L.nz;
+    first.reserve(rows + 1);
+    for (std::size_t r = 0; r < rows; ++r) {
+      first.push_back(spans.size());
+      if (!within) {
+        spans.push_back({0, L.nx - 1});
+        continue;
+      }
+      const std::uint8_t* row = within->data() + r * std::size_t(L.nx);
+      for (int i = 0; i < L.nx;) {
+        if (!row[i]) {
+          ++i;
+          continue;
+        }
+        const int lo = i;
+        while (i < L.nx && row[i]) ++i;
+        spans.push_back({lo, i - 1});
+      }
+    }
+    first.push_back(spans.size());
+  }
+  const Span* begin(int j, int k, const Lattice& L) const { return spans.data() + first[row(j, k, L)]; }
+  const Span* end(int j, int k, const Lattice& L) const { return spans.data() + first[row(j, k, L) + 1]; }
+  static std::size_t row(int j, int k, const Lattice& L) { return std::size_t(j) + std::size_t(L.ny) * k; }
+};
+
+std::vector<std::uint8_t> skin_mask_on(const SkinAtoms& atoms, const Lattice& L, const PipsaOptions& o,
+                                       const RowRuns& runs) {
   const float outer = o.probe_radius + o.skin_thickness;
   std::vector<std::uint8_t> flags(L.voxels(), 0);
   for (std::size_t a = 0; a < atoms.centres.size(); ++a) {
@@ -173,11 +209,34 @@ std::vector<std::uint8_t> skin_mask(const SkinAtoms& atoms, const Lattice& L, co
     const int k0 = std::max(0, int(std::floor(c.z - reach))), k1 = std::min(L.nz - 1, int(std::ceil(c.z + reach)));
     AtomMarks marks(L, o, atoms.centres[a], atoms.radii[a], flags);
     for (int k = k0; k <= k1; ++k)
-      for (int j = j0; j <= j1; ++j) marks.row(j, k, i0, i1);
+      for (int j = j0; j <= j1; ++j) {
+        const Span* first = runs.begin(j, k, L);
+        const Span* last = runs.end(j, k, L);
+        while (first != last && first->hi < i0) ++first;  // the runs that meet the atom's cube
+        while (last != first && (last - 1)->lo > i1) --last;
+        if (first != last) marks.row(j, k, i0, i1, first, last);
+      }
   }
-  std::vector<std::uint8_t> mask(L.voxels());
-  for (std::size_t n = 0; n < mask.size(); ++n) mask[n] = flags[n] == kReached;
-  return mask;
+  for (std::uint8_t& f : flags) f = f == kReached;
+  return flags;
+}
+
+}  // namespace
+
+// The mask is min_a(|x − c_a| − r_a) ∈ [probe, outer] over the nodes of each atom's cube, i.e.
+// some atom reaches x within outer and none within probe. Each atom marks its spheres row by
+// row (AtomMarks); only nodes within rounding of a sphere's surface evaluate |x − c| − r, the
+// same float expression as a node-by-node minimum, so the mask is the same bit for bit.
+std::vector<std::uint8_t> skin_mask(const SkinAtoms& atoms, const Lattice& L, const PipsaOptions& o) {
+  return skin_mask_on(atoms, L, o, RowRuns(L, nullptr));
+}
+
+// Each node's flags depend only on the atoms whose cubes hold it, so marking the runs of
+// `within` alone gives those nodes the flags (and the mask) of the whole lattice.
+std::vector<std::uint8_t> skin_mask(const SkinAtoms& atoms, const Lattice& L, const PipsaOptions& o,
+                                    const std::vector<std::uint8_t>& within) {
+  if (within.size() != L.voxels()) throw std::invalid_argument("skin_mask: `within` is not one value per node");
+  return skin_mask_on(atoms, L, o, RowRuns(L, &within));
 }
 
 MoleculeSkin molecule_skin(const Structure& s, float spacing, const PipsaOptions& o) {
@@ -192,13 +251,13 @@ PipsaSimilarity pipsa_similarity(const Structure& S, const ScalarAttribute& phi_
                                  const ScalarAttribute& phi_T, const RigidTransform& source_to_target,
                                  const PipsaOptions& o) {
   const Lattice& L = T_skin.lattice;
-  const std::vector<std::uint8_t> skin_S = skin_mask(skin_atoms(S, source_to_target), L, o);
+  const std::vector<std::uint8_t> skin_S = skin_mask(skin_atoms(S, source_to_target), L, o, T_skin.mask);
   std::vector<Vec3> in_T, in_S;  // the region's nodes, in T's frame and in S's own frame
   const SkinGrid grid(L);
   for (int k = 0; k < L.nz; ++k)
     for (int j = 0; j < L.ny; ++j)
       for (int i = 0; i < L.nx; ++i)
-        if (skin_S[L.index(i, j, k)] && T_skin.mask[L.index(i, j, k)]) {
+        if (skin_S[L.index(i, j, k)]) {  // within T's skin, so in both
           in_T.push_back(grid.node(i, j, k));
           in_S.push_back(source_to_target.apply_inverse(in_T.back()));
         }

@@ -38,6 +38,10 @@ Vec3 skin_node(const Lattice& lattice, int i, int j, int k);
 // 1 at every node x with probe ≤ min_i(|x − c_i| − r_i) ≤ probe + skin: outside every atom's
 // probe-accessible sphere and inside some atom's outer skin sphere (x = skin_node(...)).
 std::vector<std::uint8_t> skin_mask(const SkinAtoms& atoms, const Lattice& lattice, const PipsaOptions& o);
+// The same mask on the nodes where `within` (one value per node) is non-zero, and 0 elsewhere:
+// what a pair needs of its source's skin, inside its target's; the nodes outside are not visited.
+std::vector<std::uint8_t> skin_mask(const SkinAtoms& atoms, const Lattice& lattice, const PipsaOptions& o,
+                                    const std::vector<std::uint8_t>& within);
 
 // One molecule's skin on its own skin_lattice, in its own frame: what a pair needs of its target
 // (a member keeps it, MemberProducts::pipsa_skin), so that a pair computes only its source's.

@@ -166,6 +166,15 @@ TEST(Similarity, SkinMaskEqualsTheNodeByNodeMinimumOnCalb) {
       const std::size_t in = std::size_t(std::count(plain.begin(), plain.end(), 1));
       EXPECT_EQ(differ, 0u) << "spacing " << spacing << ", skin " << o.skin_thickness;
       EXPECT_GT(in, 0u);
+      // Within the target's own skin (as a pair asks for it): the plain mask there, 0 elsewhere.
+      const std::vector<std::uint8_t> target = skin_mask(still, L, o), within = skin_mask(moved, L, o, target);
+      std::size_t wrong = 0, both = 0;
+      for (std::size_t n = 0; n < plain.size(); ++n) {
+        wrong += within[n] != (target[n] ? plain[n] : 0);
+        both += within[n];
+      }
+      EXPECT_EQ(wrong, 0u) << "spacing " << spacing << ", skin " << o.skin_thickness;
+      EXPECT_GT(both, 0u);
     }
 }
 
