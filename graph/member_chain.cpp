@@ -51,6 +51,14 @@ MemberPotential member_potential(const Structure& s, const PairOptions& o, const
   return p;
 }
 
+// The regularised mesh's vertices' residues, for the pairs' residue descriptors.
+void assign_surface_residues(MemberDraft& d) {
+  MemberProducts& m = d.m;
+  if (d.residues)
+    m.surface_residues = std::make_shared<const ResidueAssignment>(
+        nearest_residues(m.surface_structure, m.surface.mesh.positions));
+}
+
 }  // namespace
 
 void attach_pipsa_skin(MemberProducts& m, const PairOptions& o) {
@@ -61,6 +69,7 @@ void attach_pipsa_skin(MemberProducts& m, const PairOptions& o) {
 void member_input(MemberDraft& d, const Structure& s, const PairOptions& o, const std::string& dx_path) {
   MemberProducts& m = d.m;
   m.structure = s;
+  d.residues = o.residues;
   double t0 = now_ms();
   MemberPotential p = member_potential(s, o, dx_path);
   m.potential = std::move(p.potential);
@@ -98,6 +107,7 @@ MemberProducts member_finish(MemberDraft& d) {
   const double t0 = now_ms();
   MemberProducts& m = d.m;
   m.regularisation = finish_regularisation(m.surface.mesh, m.density.field, d.regularisation, d.regularised);
+  assign_surface_residues(d);
   m.t_mesh += now_ms() - t0;
   return std::move(m);
 }
@@ -115,6 +125,7 @@ MemberProducts prepare_member(const Structure& s, const PairOptions& o, const st
   RegularisationPlan& r = d.regularisation;
   if (!ctx) {  // the serial reference: regularise's own loop (it plans again)
     d.m.regularisation = regularise(d.m.surface.mesh, d.m.density.field, r.options, nullptr);
+    assign_surface_residues(d);
     d.m.t_mesh += now_ms() - t0;
     return std::move(d.m);
   }

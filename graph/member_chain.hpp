@@ -20,6 +20,7 @@ struct MemberDraft {
   RegularisationPlan regularisation;        // member_surface's; pos4 moves on the device
   ocl::RegularisationRun regularised;       // what the device iterations reported
   double t_enqueued = 0;                    // ms (graph/clock.hpp): the last device step's enqueue
+  bool residues = false;                    // the options' residues: member_finish assigns them
 };
 
 // Host: the potential first (with pdb2pqr it decides which atoms the surface is made of: SPEC
@@ -37,7 +38,8 @@ void attach_pipsa_skin(MemberProducts& m, const PairOptions& o);
 void member_surface(MemberDraft& d, const PairOptions& o);
 
 // Host, after the regularisation's iterations on d.regularisation.pos4 (d.regularised): the
-// mesh moved, measured and given normals; ends t_mesh. d is spent.
+// mesh moved, measured and given normals, and (d.residues) its vertices' residues; ends t_mesh.
+// d is spent.
 MemberProducts member_finish(MemberDraft& d);
 
 }  // namespace surfdiff

@@ -77,6 +77,9 @@ struct MemberProducts {
   // PIPSA's skin of surface_structure at the density spacing, for the pairs this member is the
   // target of (null without a potential).
   std::shared_ptr<const MoleculeSkin> pipsa_skin;
+  // The residue nearest to each vertex of surface.mesh (of surface_structure), when the pairs
+  // report residues (PairOptions::residues): a pair searches only the vertices it added.
+  std::shared_ptr<const ResidueAssignment> surface_residues;
   RegularisationReport regularisation;
   double t_vol = 0, t_mesh = 0, t_potential = 0;     // ms
 };

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <stdexcept>
 #include <tuple>
 
 #include "nodes/error.hpp"
@@ -60,40 +61,78 @@ struct AtomGrid {
   std::size_t index(const std::array<int, 3>& c) const { return std::size_t(c[0]) + std::size_t(nx) * (c[1] + std::size_t(ny) * c[2]); }
 };
 
-// The nearest atom to p (lowest index among equals).
-int nearest_atom(const AtomGrid& g, const Vec3& p) {
-  const std::array<int, 3> c = g.clamp_cell(p);
-  // Cells beyond ring R hold no atom nearer than R·cell minus p's distance outside the grid box.
-  const Vec3 outside(std::max({g.lo.x - p.x, p.x - (g.lo.x + g.nx * g.cell), 0.0f}),
-                     std::max({g.lo.y - p.y, p.y - (g.lo.y + g.ny * g.cell), 0.0f}),
-                     std::max({g.lo.z - p.z, p.z - (g.lo.z + g.nz * g.cell), 0.0f}));
-  const float slack = norm(outside);
-  const int max_ring = std::max({g.nx, g.ny, g.nz});
+// How far p is from every cell outside the box of cells c − R … c + R (a side of the box with no
+// grid cell beyond it does not count); infinity once the box holds the whole grid.
+float beyond_ring(const AtomGrid& g, const std::array<int, 3>& c, int R, const Vec3& p) {
+  const float inf = std::numeric_limits<float>::infinity();
+  float d = inf;
+  const float pos[3] = {p.x, p.y, p.z}, lo[3] = {g.lo.x, g.lo.y, g.lo.z};
+  const int n[3] = {g.nx, g.ny, g.nz};
+  for (int a = 0; a < 3; ++a) {
+    if (c[a] - R > 0) d = std::min(d, pos[a] - (lo[a] + float(c[a] - R) * g.cell));
+    if (c[a] + R < n[a] - 1) d = std::min(d, (lo[a] + float(c[a] + R + 1) * g.cell) - pos[a]);
+  }
+  return d;
+}
+
+// Offers every atom of the box of cells lo … hi to the running best (lowest index among equals).
+// A row of the box's cells holds its atoms together in `positions`, so it is read as one run.
+void search_box(const AtomGrid& g, const std::array<int, 3>& lo, const std::array<int, 3>& hi, const Vec3& p,
+                int& best_atom, float& best_distance2) {
+  int best = best_atom;  // kept in registers: the references could alias the grid
+  float best_d2 = best_distance2;
+  const Vec3* positions = g.positions.data();
+  const int* atom = g.atom.data();
+  for (int k = lo[2]; k <= hi[2]; ++k)
+    for (int j = lo[1]; j <= hi[1]; ++j) {
+      const std::size_t end = g.first[g.index({hi[0], j, k}) + 1];
+      for (std::size_t slot = g.first[g.index({lo[0], j, k})]; slot < end; ++slot) {
+        const Vec3 d = positions[slot] - p;
+        const float d2 = dot(d, d);
+        const int a = atom[slot];
+        const bool better = d2 < best_d2 || (d2 == best_d2 && a < best);
+        best_d2 = better ? d2 : best_d2;
+        best = better ? a : best;
+      }
+    }
+  best_atom = best, best_distance2 = best_d2;
+}
+
+// The nearest atom to p (lowest index among equals). With a guess (an atom, e.g. the previous
+// point's nearest), every atom at most as far as the guess lies in the cells that the cube of
+// that half-width around p touches, so those cells decide (the cube widened beyond float
+// rounding of the distances). Without one, or when that cube is large: the box of cells c − R …
+// c + R around p's cell c, R = 1, 2, …, until every cell outside the box is farther from p than
+// the best atom so far (by a margin that rounding cannot cross).
+int nearest_atom(const AtomGrid& g, const std::vector<Atom>& atoms, const Vec3& p, int guess) {
   int best = -1;
   float best_d2 = std::numeric_limits<float>::infinity();
-  for (int R = 0; R <= max_ring; ++R) {
-    for (int k = c[2] - R; k <= c[2] + R; ++k)
-      for (int j = c[1] - R; j <= c[1] + R; ++j)
-        for (int i = c[0] - R; i <= c[0] + R; ++i) {
-          if (std::max({std::abs(i - c[0]), std::abs(j - c[1]), std::abs(k - c[2])}) != R) continue;
-          if (i < 0 || j < 0 || k < 0 || i >= g.nx || j >= g.ny || k >= g.nz) continue;
-          const std::size_t cell = g.index({i, j, k});
-          for (std::size_t slot = g.first[cell]; slot < g.first[cell + 1]; ++slot) {
-            const Vec3 d = g.positions[slot] - p;
-            const float d2 = dot(d, d);
-            const int a = g.atom[slot];
-            if (d2 < best_d2 || (d2 == best_d2 && a < best)) best_d2 = d2, best = a;
-          }
-        }
-    const float reach = float(R) * g.cell - slack;
-    if (best >= 0 && reach > 0 && best_d2 <= reach * reach) break;
+  if (guess >= 0) {
+    const Vec3 d = atoms[std::size_t(guess)].position - p;
+    const float h = std::sqrt(dot(d, d)) * (1 + 1e-5f) + 1e-5f;
+    if (h <= 6.0f) {
+      search_box(g, g.clamp_cell(p - Vec3(h, h, h)), g.clamp_cell(p + Vec3(h, h, h)), p, best, best_d2);
+      return best;
+    }
+  }
+  const std::array<int, 3> c = g.clamp_cell(p);
+  for (int R = 1;; ++R) {
+    const std::array<int, 3> lo = {std::max(0, c[0] - R), std::max(0, c[1] - R), std::max(0, c[2] - R)};
+    const std::array<int, 3> hi = {std::min(g.nx - 1, c[0] + R), std::min(g.ny - 1, c[1] + R),
+                                   std::min(g.nz - 1, c[2] + R)};
+    search_box(g, lo, hi, p, best, best_d2);
+    const float reach = beyond_ring(g, c, R, p);
+    if (std::isinf(reach) || (best >= 0 && best_d2 < reach * reach * (1 - 1e-5f))) break;
   }
   return best;
 }
 
 }  // namespace
 
-ResidueAssignment nearest_residues(const Structure& s, const std::vector<Vec3>& points, float cell_size) {
+namespace {
+
+// The structure's residues and each atom's, without points.
+ResidueAssignment residues_of_atoms(const Structure& s) {
   if (s.atoms.empty()) throw InputError(s.path, "no atoms to assign surface points to");
   ResidueAssignment r;
   std::map<std::tuple<std::string, int, char>, int> index;
@@ -102,10 +141,37 @@ ResidueAssignment nearest_residues(const Structure& s, const std::vector<Vec3>& 
     if (added) r.residues.push_back({a.chain, a.seqid, a.icode, a.residue});
     r.atom_residue.push_back(it->second);
   }
-  const AtomGrid grid(s.atoms, cell_size);
+  return r;
+}
+
+// r.point_residue for points[from …], searched.
+void assign_points(const Structure& s, const std::vector<Vec3>& points, std::size_t from, float cell_size,
+                   ResidueAssignment& r) {
   r.point_residue.resize(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i)
-    r.point_residue[i] = r.atom_residue[std::size_t(nearest_atom(grid, points[i]))];
+  if (from >= points.size()) return;
+  const AtomGrid grid(s.atoms, cell_size);
+  int guess = -1;  // the previous point's atom: surface points come in runs of neighbours
+  for (std::size_t i = from; i < points.size(); ++i) {
+    guess = nearest_atom(grid, s.atoms, points[i], guess);
+    r.point_residue[i] = r.atom_residue[std::size_t(guess)];
+  }
+}
+
+}  // namespace
+
+ResidueAssignment nearest_residues(const Structure& s, const std::vector<Vec3>& points, float cell_size) {
+  ResidueAssignment r = residues_of_atoms(s);
+  assign_points(s, points, 0, cell_size, r);
+  return r;
+}
+
+ResidueAssignment nearest_residues(const Structure& s, const std::vector<Vec3>& points,
+                                   const ResidueAssignment& known, float cell_size) {
+  if (known.atom_residue.size() != s.atoms.size() || known.point_residue.size() > points.size())
+    throw std::invalid_argument("nearest_residues: the known assignment is not of " + s.path +
+                                " or has more points than given");
+  ResidueAssignment r = known;
+  assign_points(s, points, known.point_residue.size(), cell_size, r);
   return r;
 }
 

@@ -29,5 +29,10 @@ struct ResidueAssignment {
 // the lower atom index, so the answer does not depend on the order of the search. Hydrogens
 // take part like any other atom. Throws InputError(s.path) for a structure without atoms.
 ResidueAssignment nearest_residues(const Structure& s, const std::vector<Vec3>& points, float cell_size = 4.0f);
+// The same, given `known`, an assignment made on s for points that are the first of these (the
+// same positions, e.g. a mesh's vertices before subdivision added more): only the rest are
+// searched.
+ResidueAssignment nearest_residues(const Structure& s, const std::vector<Vec3>& points,
+                                   const ResidueAssignment& known, float cell_size = 4.0f);
 
 }  // namespace surfdiff

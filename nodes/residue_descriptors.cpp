@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace surfdiff {
 
@@ -27,7 +28,14 @@ void gather(const std::vector<float>& values, const std::vector<double>& w, cons
 std::vector<ResidueDescriptors> residue_descriptors(const Structure& s, const Mesh& surface,
                                                     const std::vector<std::uint8_t>& unmapped,
                                                     const LocalDescriptors& local) {
-  const ResidueAssignment a = nearest_residues(s, surface.positions);
+  return residue_descriptors(nearest_residues(s, surface.positions), surface, unmapped, local);
+}
+
+std::vector<ResidueDescriptors> residue_descriptors(const ResidueAssignment& a, const Mesh& surface,
+                                                    const std::vector<std::uint8_t>& unmapped,
+                                                    const LocalDescriptors& local) {
+  if (a.point_residue.size() != surface.positions.size())
+    throw std::invalid_argument("residue_descriptors: the assignment is not of this surface's vertices");
   const std::vector<double> w = mapped_vertex_weights(surface, unmapped);
   std::vector<ResidueDescriptors> out(a.residues.size());
   for (std::size_t k = 0; k < out.size(); ++k) out[k].id = a.residues[k];

@@ -28,5 +28,9 @@ struct ResidueDescriptors {
 std::vector<ResidueDescriptors> residue_descriptors(const Structure& s, const Mesh& surface,
                                                     const std::vector<std::uint8_t>& unmapped,
                                                     const LocalDescriptors& local);
+// The same with each vertex's residue given (a.point_residue, one per surface vertex).
+std::vector<ResidueDescriptors> residue_descriptors(const ResidueAssignment& a, const Mesh& surface,
+                                                    const std::vector<std::uint8_t>& unmapped,
+                                                    const LocalDescriptors& local);
 
 }  // namespace surfdiff

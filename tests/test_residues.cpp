@@ -101,6 +101,39 @@ TEST(Residues, NearestResidueAgreesWithBruteForce) {
   EXPECT_EQ(a.residues[std::size_t(a.point_residue.back())].seqid, s.atoms[100].seqid);
 }
 
+// Points in runs of neighbours, as a surface's vertices come (each one's search starts from the
+// previous point's atom): 2.5 Å off every atom in file order, and a second time over; the atom
+// found is the brute-force nearest, ties to the lower index. Given the assignment of the first
+// half, the second half is searched alone and the whole equals one search.
+TEST(Residues, NearestResidueOfNeighbouringPointsAndOfAKnownPrefix) {
+  const Structure s = read_structures(test::data("pqr_electrostatics/2LZT-ASP66.pqr")).at(0);
+  std::mt19937 rng(11);
+  std::normal_distribution<float> n(0.0f, 1.0f);
+  std::vector<Vec3> points;
+  for (const Atom& a : s.atoms) {
+    const Vec3 d(n(rng), n(rng), n(rng));
+    points.push_back(a.position + d * (2.5f / norm(d)));
+  }
+  points.insert(points.end(), points.begin(), points.end());
+  const ResidueAssignment a = nearest_residues(s, points);
+  std::size_t wrong = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    std::size_t best = 0;
+    float best_d2 = 1e30f;
+    for (std::size_t k = 0; k < s.atoms.size(); ++k) {
+      const Vec3 d = s.atoms[k].position - points[i];
+      if (dot(d, d) < best_d2) best_d2 = dot(d, d), best = k;
+    }
+    wrong += a.point_residue[i] != a.atom_residue[best];
+  }
+  EXPECT_EQ(wrong, 0u);
+  const std::vector<Vec3> first_half(points.begin(), points.begin() + std::ptrdiff_t(points.size() / 2));
+  const ResidueAssignment known = nearest_residues(s, first_half);
+  EXPECT_EQ(nearest_residues(s, points, known).point_residue, a.point_residue);
+  const Structure other = read_structures(test::data("pqr_electrostatics/1d7h-min.pqr")).at(0);
+  EXPECT_THROW(nearest_residues(other, points, known), std::invalid_argument);
+}
+
 TEST(Residues, LysozymeResidue66RanksTopThreeByDphiInEveryOutput) {
   const std::string dir = pair_dir("res_2lzt", test::data("pqr_electrostatics/2LZT-ASH66.pqr"),
                                    test::data("pqr_electrostatics/2LZT-ASP66.pqr"), {"--potential", "coulomb"});
