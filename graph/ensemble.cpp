@@ -78,32 +78,35 @@ double peak_rss_mb() {
   return 0;
 }
 
-namespace {
-
-std::size_t thread_count(int requested) {
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  return requested > 0 ? std::size_t(requested) : hw;
-}
-
-struct Budget {
-  std::size_t in_flight, cache;
-};
-
-Budget budget(const std::vector<Structure>& members, const EnsembleOptions& o, std::size_t threads) {
+// The pairs in flight are reserved first (threads + 1 keep every stage busy), and what is left
+// of the budget goes to the member cache: more members cached means fewer recomputed, while a
+// pair beyond threads + 1 only waits. When even two members and one pair do not fit, those are
+// kept and the budget is exceeded (a run cannot do with less).
+MemoryPlan plan_memory(const std::vector<Structure>& members, const EnsembleOptions& o, std::size_t threads) {
   double member_mb = 0, pair_mb = 0;
   for (const Structure& s : members) {
     member_mb = std::max(member_mb, estimate_member_mb(s, o.pair.density));
     pair_mb = std::max(pair_mb, estimate_pair_mb(s, o.pair.density));
   }
   const double base = 150.0;  // the program, OpenCL runtime, kernels
-  Budget b;
-  b.cache = o.member_cache ? o.member_cache
-                           : std::size_t(std::max(2.0, 0.5 * (o.memory_budget_mb - base) / member_mb));
+  const double room = o.memory_budget_mb - base;
+  const std::size_t wanted = o.max_in_flight ? o.max_in_flight : threads + 1;
+  MemoryPlan b;
+  b.cache = o.member_cache
+                ? o.member_cache
+                : std::size_t(std::max(2.0, std::floor((room - double(wanted) * pair_mb) / member_mb)));
   b.cache = std::min(b.cache, members.size());
-  const double left = o.memory_budget_mb - base - double(b.cache) * member_mb;
-  b.in_flight = o.max_in_flight ? o.max_in_flight : std::size_t(std::max(1.0, std::floor(left / pair_mb)));
-  if (!o.max_in_flight) b.in_flight = std::min(b.in_flight, threads + 1);
+  const double left = room - double(b.cache) * member_mb;
+  b.in_flight = o.max_in_flight ? o.max_in_flight
+                                : std::min(wanted, std::size_t(std::max(1.0, std::floor(left / pair_mb))));
   return b;
+}
+
+namespace {
+
+std::size_t thread_count(int requested) {
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  return requested > 0 ? std::size_t(requested) : hw;
 }
 
 json make_journal_header(const std::vector<Structure>& members, const EnsembleOptions& o) {
@@ -157,8 +160,8 @@ EnsembleGraph::EnsembleGraph(std::vector<Structure> members, EnsembleOptions o, 
       pools_(device_pools(std::move(devices))),
       pool_(*pools_.front()),
       cache_(members_.size(), member_recipe(),
-             budget(members_, options_, thread_count(options_.threads)).cache),
-      max_in_flight_(budget(members_, options_, thread_count(options_.threads)).in_flight),
+             plan_memory(members_, options_, thread_count(options_.threads)).cache),
+      max_in_flight_(plan_memory(members_, options_, thread_count(options_.threads)).in_flight),
       threads_(thread_count(options_.threads)),
       pairs_(graph_, [this](tbb::flow_control& fc) { return next_pair(fc); }),
       limiter_(graph_, max_in_flight_),

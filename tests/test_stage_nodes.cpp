@@ -2,6 +2,7 @@
 // as compare_pair, errors as values, each member computed once and shared through the graph.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -10,6 +11,7 @@
 
 #include <tbb/flow_graph.h>
 
+#include "graph/ensemble.hpp"
 #include "graph/matrix_output.hpp"
 #include "graph/stage_nodes.hpp"
 #include "opencl/blocking_waits.hpp"
@@ -201,4 +203,41 @@ TEST(StageNodes, EnqueuedGvfEqualsTheSynchronousOneBitForBit) {
   GvfOptions early = o.gvf;
   early.tolerance = 1e-3f;
   EXPECT_THROW(enqueue_two_way_gvf(geo.density_S, geo.active_S, geo.density_T, geo.active_T, early, *ctx), ocl::Error);
+}
+
+// How the memory budget is shared, on members of the 1m40 XTC frames' size (4061 atoms; the
+// paper-scale bench runs its 101 frames): the pairs in flight are reserved first, the cache takes
+// what is left, at least two members and one pair are kept.
+TEST(MemoryPlan, PairsInFlightFirstThenTheCacheTakesTheRest) {
+  const Structure frame = read_structures(test::data("md_trajectories/1m40_sim.pdb")).at(0);
+  const std::vector<Structure> members(101, frame);
+  EnsembleOptions o;
+  o.pair.density.spacing = 1.0f;
+  const double m = estimate_member_mb(frame, o.pair.density), p = estimate_pair_mb(frame, o.pair.density);
+  ASSERT_GT(m, 8.0);
+  ASSERT_GT(p, m);
+  // The default budget holds all 101 and three pairs (2 threads), as the bench's run needs.
+  ASSERT_LE(150 + 3 * p + 101 * m, o.memory_budget_mb);
+  MemoryPlan plan = plan_memory(members, o, 2);
+  EXPECT_EQ(plan.cache, 101u);
+  EXPECT_EQ(plan.in_flight, 3u);
+  // Room for 30.5 members after three pairs: 30 cached.
+  o.memory_budget_mb = 150 + 3 * p + 30.5 * m;
+  plan = plan_memory(members, o, 2);
+  EXPECT_EQ(plan.cache, 30u);
+  EXPECT_EQ(plan.in_flight, 3u);
+  // Sixteen threads want 17 pairs, which leave fewer members.
+  plan = plan_memory(members, o, 16);
+  EXPECT_EQ(plan.cache, std::size_t(std::max(2.0, std::floor((o.memory_budget_mb - 150 - 17 * p) / m))));
+  EXPECT_EQ(plan.in_flight, std::size_t(std::floor((o.memory_budget_mb - 150 - double(plan.cache) * m) / p)));
+  // Too small a budget: two members and one pair all the same.
+  o.memory_budget_mb = 200;
+  plan = plan_memory(members, o, 2);
+  EXPECT_EQ(plan.cache, 2u);
+  EXPECT_EQ(plan.in_flight, 1u);
+  // The user's counts are kept.
+  o.memory_budget_mb = 2048, o.member_cache = 5, o.max_in_flight = 7;
+  plan = plan_memory(members, o, 2);
+  EXPECT_EQ(plan.cache, 5u);
+  EXPECT_EQ(plan.in_flight, 7u);
 }
