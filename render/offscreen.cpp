@@ -1,6 +1,7 @@
 #include "render/offscreen.hpp"
 
 #include <GL/osmesa.h>
+#include <dlfcn.h>
 
 #include <algorithm>
 #include <cstring>
@@ -11,7 +12,41 @@
 namespace surfdiff::render {
 
 namespace {
-GlProc osmesa_proc(const char* name) { return reinterpret_cast<GlProc>(OSMesaGetProcAddress(name)); }
+
+// OSMesa's four entry points, from the library loaded on the first off-screen context and kept
+// (RTLD_LOCAL: its gl* exports stay out of the process's global scope). Linked, it would be
+// loaded by every surfdiff run, rendering or not, with LLVM behind it: about 50 ms of start-up.
+struct OsMesa {
+  decltype(&OSMesaCreateContextAttribs) CreateContextAttribs = nullptr;
+  decltype(&OSMesaMakeCurrent) MakeCurrent = nullptr;
+  decltype(&OSMesaDestroyContext) DestroyContext = nullptr;
+  decltype(&OSMesaGetProcAddress) GetProcAddress = nullptr;
+};
+
+template <class F>
+void bind_symbol(void* lib, const char* name, F& f) {
+  f = reinterpret_cast<F>(dlsym(lib, name));
+  if (!f) throw std::runtime_error(std::string(SURFDIFF_OSMESA_LIBRARY " has no ") + name);
+}
+
+const OsMesa& osmesa() {
+  static const OsMesa api = [] {
+    void* lib = dlopen(SURFDIFF_OSMESA_LIBRARY, RTLD_NOW | RTLD_LOCAL);
+    if (!lib)
+      throw std::runtime_error(std::string("cannot load " SURFDIFF_OSMESA_LIBRARY " (Debian: libosmesa6): ") +
+                               dlerror());
+    OsMesa a;
+    bind_symbol(lib, "OSMesaCreateContextAttribs", a.CreateContextAttribs);
+    bind_symbol(lib, "OSMesaMakeCurrent", a.MakeCurrent);
+    bind_symbol(lib, "OSMesaDestroyContext", a.DestroyContext);
+    bind_symbol(lib, "OSMesaGetProcAddress", a.GetProcAddress);
+    return a;
+  }();
+  return api;
+}
+
+GlProc osmesa_proc(const char* name) { return reinterpret_cast<GlProc>(osmesa().GetProcAddress(name)); }
+
 }  // namespace
 
 struct OffscreenContext::State {
@@ -29,12 +64,12 @@ OffscreenContext::OffscreenContext(int width, int height, int samples)
   const int attributes[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
                             OSMESA_PROFILE, OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 3,
                             OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
-  state_->context = OSMesaCreateContextAttribs(attributes, nullptr);
+  state_->context = osmesa().CreateContextAttribs(attributes, nullptr);
   if (!state_->context)
     throw std::runtime_error("OSMesa could not create an OpenGL 3.3 core context (is libosmesa6 from Mesa ≥ 20 installed?)");
   state_->buffer.assign(std::size_t(width) * std::size_t(height) * 4, 0);
-  if (!OSMesaMakeCurrent(state_->context, state_->buffer.data(), GL_UNSIGNED_BYTE, width, height)) {
-    OSMesaDestroyContext(state_->context);
+  if (!osmesa().MakeCurrent(state_->context, state_->buffer.data(), GL_UNSIGNED_BYTE, width, height)) {
+    osmesa().DestroyContext(state_->context);
     throw std::runtime_error("OSMesaMakeCurrent failed");
   }
   try {
@@ -82,7 +117,7 @@ OffscreenContext::~OffscreenContext() { release(); }
 void OffscreenContext::release() noexcept {
   if (!state_ || !state_->context) return;
   State& s = *state_;
-  OSMesaMakeCurrent(s.context, s.buffer.data(), GL_UNSIGNED_BYTE, width_, height_);
+  osmesa().MakeCurrent(s.context, s.buffer.data(), GL_UNSIGNED_BYTE, width_, height_);
   if (gl_.DeleteFramebuffers) {
     gl_.DeleteFramebuffers(1, &s.fbo);
     gl_.DeleteFramebuffers(1, &s.resolve_fbo);
@@ -90,13 +125,13 @@ void OffscreenContext::release() noexcept {
     gl_.DeleteRenderbuffers(1, &s.depth);
     gl_.DeleteRenderbuffers(1, &s.resolve_colour);
   }
-  OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);  // no destroyed context stays current here
-  OSMesaDestroyContext(s.context);
+  osmesa().MakeCurrent(nullptr, nullptr, 0, 0, 0);  // no destroyed context stays current here
+  osmesa().DestroyContext(s.context);
   s.context = nullptr;
 }
 
 void OffscreenContext::bind() {
-  OSMesaMakeCurrent(state_->context, state_->buffer.data(), GL_UNSIGNED_BYTE, width_, height_);
+  osmesa().MakeCurrent(state_->context, state_->buffer.data(), GL_UNSIGNED_BYTE, width_, height_);
   gl_.BindFramebuffer(GL_FRAMEBUFFER, state_->fbo);
   gl_.Viewport(0, 0, width_, height_);
 }

@@ -106,7 +106,9 @@ TEST(Viewer, FailsCleanlyWithoutADisplayOrOnABadDirectory) {
 
 TEST(Viewer, BinaryCallsNoGlFunctionDirectly) {
   // OSMesa exports the whole gl* API; the window's driver must not be shadowed by it, so every
-  // GL call goes through GlApi (loaded from OSMesaGetProcAddress or glfwGetProcAddress).
+  // GL call goes through GlApi (loaded from OSMesaGetProcAddress or glfwGetProcAddress). OSMesa
+  // itself is opened (RTLD_LOCAL) on the first off-screen context: the binary neither imports
+  // its functions nor needs the library at start.
   if (!have("nm")) GTEST_SKIP() << "nm (binutils) is not installed";
   const auto r = test::run({"nm", "-D", "--undefined-only", test::surfdiff_binary()});
   ASSERT_EQ(r.exit_code, 0) << r.out;
@@ -119,6 +121,11 @@ TEST(Viewer, BinaryCallsNoGlFunctionDirectly) {
     osmesa += sym.rfind("OSMesa", 0) == 0;
     glfw += sym.rfind("glfw", 0) == 0;
   }
-  EXPECT_GT(osmesa, 0);
+  EXPECT_EQ(osmesa, 0);
   EXPECT_GT(glfw, 0);
+  if (!have("readelf")) return;
+  const auto d = test::run({"readelf", "-d", test::surfdiff_binary()});
+  ASSERT_EQ(d.exit_code, 0) << d.out;
+  EXPECT_NE(d.out.find("libglfw"), std::string::npos) << d.out;
+  EXPECT_EQ(d.out.find("libOSMesa"), std::string::npos) << d.out;
 }
