@@ -78,10 +78,12 @@ double peak_rss_mb() {
   return 0;
 }
 
-// The pairs in flight are reserved first (threads + 1 keep every stage busy), and what is left
-// of the budget goes to the member cache: more members cached means fewer recomputed, while a
-// pair beyond threads + 1 only waits. When even two members and one pair do not fit, those are
-// kept and the budget is exceeded (a run cannot do with less).
+// Half of the budget (beyond the program's base) goes to the member cache, the rest to the pairs
+// in flight, of which threads + 1 keep every stage busy. Caching every member instead costs RSS
+// that the heap does not give back: the 101-frame XTC matrix with all 101 cached peaked at
+// 1406 and 1505 MB against 1324 and 1344 MB with the 88 of this rule, for 1-5 % of wall time
+// (docs/performance.md). When even two members and one pair do not fit, those are kept and
+// the budget is exceeded (a run cannot do with less).
 MemoryPlan plan_memory(const std::vector<Structure>& members, const EnsembleOptions& o, std::size_t threads) {
   double member_mb = 0, pair_mb = 0;
   for (const Structure& s : members) {
@@ -90,15 +92,12 @@ MemoryPlan plan_memory(const std::vector<Structure>& members, const EnsembleOpti
   }
   const double base = 150.0;  // the program, OpenCL runtime, kernels
   const double room = o.memory_budget_mb - base;
-  const std::size_t wanted = o.max_in_flight ? o.max_in_flight : threads + 1;
   MemoryPlan b;
-  b.cache = o.member_cache
-                ? o.member_cache
-                : std::size_t(std::max(2.0, std::floor((room - double(wanted) * pair_mb) / member_mb)));
+  b.cache = o.member_cache ? o.member_cache : std::size_t(std::max(2.0, std::floor(0.5 * room / member_mb)));
   b.cache = std::min(b.cache, members.size());
   const double left = room - double(b.cache) * member_mb;
   b.in_flight = o.max_in_flight ? o.max_in_flight
-                                : std::min(wanted, std::size_t(std::max(1.0, std::floor(left / pair_mb))));
+                                : std::min(threads + 1, std::size_t(std::max(1.0, std::floor(left / pair_mb))));
   return b;
 }
 

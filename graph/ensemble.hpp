@@ -28,10 +28,9 @@ struct EnsembleOptions {
   PairSelection pairs = PairSelection::All;
   std::size_t against = 0;         // PairSelection::Against: every member onto this one
   int threads = 0;                 // TBB worker threads for the stages (see EnsembleGraph); 0 = all cores
-  std::size_t max_in_flight = 0;   // pairs between the limiter and release at most; 0 = threads
-                                   // + 1, or fewer if the budget holds fewer
-  std::size_t member_cache = 0;    // members kept resident; 0 = what the budget holds after the
-                                   // pairs in flight
+  std::size_t max_in_flight = 0;   // pairs between the limiter and release at most; 0 = from the
+                                   // budget, and then no more than threads + 1
+  std::size_t member_cache = 0;    // members kept resident; 0 = from the budget
   double memory_budget_mb = 2048;  // bound for the products and pairs in flight
   bool resume = false;
   std::size_t tile = 8;            // pairs are issued in tiles of tile × tile members
@@ -157,10 +156,10 @@ private:
 // Rough bytes a member's products and a pair in flight take (for the budget).
 double estimate_member_mb(const Structure& s, const DensityOptions& o);
 double estimate_pair_mb(const Structure& s, const DensityOptions& o);
-// How o.memory_budget_mb is shared, with the members' largest estimates: the pairs in flight
-// (o.max_in_flight, or threads + 1) are reserved first and the member cache (o.member_cache, or
-// as many members as the rest holds, at least 2) takes the rest; without o.max_in_flight, fewer
-// pairs (at least 1) when the cache left too little.
+// How o.memory_budget_mb is shared, with the members' largest estimates: the member cache
+// (o.member_cache, or as many members as half of the budget beyond the program's holds, at
+// least 2), then the pairs in flight (o.max_in_flight, or as many as the rest holds, at least 1
+// and at most threads + 1).
 struct MemoryPlan {
   std::size_t in_flight = 1, cache = 2;
 };

@@ -206,9 +206,9 @@ TEST(StageNodes, EnqueuedGvfEqualsTheSynchronousOneBitForBit) {
 }
 
 // How the memory budget is shared, on members of the 1m40 XTC frames' size (4061 atoms; the
-// paper-scale bench runs its 101 frames): the pairs in flight are reserved first, the cache takes
-// what is left, at least two members and one pair are kept.
-TEST(MemoryPlan, PairsInFlightFirstThenTheCacheTakesTheRest) {
+// paper-scale bench runs its 101 frames): half of it beyond the base to the member cache, the
+// pairs in flight from the rest (at most threads + 1), at least two members and one pair.
+TEST(MemoryPlan, HalfToTheCacheThePairsFromTheRest) {
   const Structure frame = read_structures(test::data("md_trajectories/1m40_sim.pdb")).at(0);
   const std::vector<Structure> members(101, frame);
   EnsembleOptions o;
@@ -216,28 +216,28 @@ TEST(MemoryPlan, PairsInFlightFirstThenTheCacheTakesTheRest) {
   const double m = estimate_member_mb(frame, o.pair.density), p = estimate_pair_mb(frame, o.pair.density);
   ASSERT_GT(m, 8.0);
   ASSERT_GT(p, m);
-  // The default budget holds all 101 and three pairs (2 threads), as the bench's run needs.
-  ASSERT_LE(150 + 3 * p + 101 * m, o.memory_budget_mb);
+  const double room = o.memory_budget_mb - 150;
+  // The default budget: floor(room / 2m) members (88 of the 101 here), three pairs on 2 threads.
   MemoryPlan plan = plan_memory(members, o, 2);
-  EXPECT_EQ(plan.cache, 101u);
+  EXPECT_EQ(plan.cache, std::size_t(std::floor(0.5 * room / m)));
+  EXPECT_LT(plan.cache, 101u);
   EXPECT_EQ(plan.in_flight, 3u);
-  // Room for 30.5 members after three pairs: 30 cached.
-  o.memory_budget_mb = 150 + 3 * p + 30.5 * m;
-  plan = plan_memory(members, o, 2);
-  EXPECT_EQ(plan.cache, 30u);
-  EXPECT_EQ(plan.in_flight, 3u);
-  // Sixteen threads want 17 pairs, which leave fewer members.
+  // Sixteen threads: as many pairs as the other half holds, at most 17.
   plan = plan_memory(members, o, 16);
-  EXPECT_EQ(plan.cache, std::size_t(std::max(2.0, std::floor((o.memory_budget_mb - 150 - 17 * p) / m))));
-  EXPECT_EQ(plan.in_flight, std::size_t(std::floor((o.memory_budget_mb - 150 - double(plan.cache) * m) / p)));
+  EXPECT_EQ(plan.in_flight, std::min<std::size_t>(17, std::size_t(std::floor((room - double(plan.cache) * m) / p))));
+  // Room for 30.5 members in half: 30 cached.
+  o.memory_budget_mb = 150 + 61 * m;
+  EXPECT_EQ(plan_memory(members, o, 2).cache, 30u);
   // Too small a budget: two members and one pair all the same.
   o.memory_budget_mb = 200;
   plan = plan_memory(members, o, 2);
   EXPECT_EQ(plan.cache, 2u);
   EXPECT_EQ(plan.in_flight, 1u);
-  // The user's counts are kept.
+  // The user's counts are kept, and no more members than there are.
   o.memory_budget_mb = 2048, o.member_cache = 5, o.max_in_flight = 7;
   plan = plan_memory(members, o, 2);
   EXPECT_EQ(plan.cache, 5u);
   EXPECT_EQ(plan.in_flight, 7u);
+  o.member_cache = 500;
+  EXPECT_EQ(plan_memory(members, o, 2).cache, 101u);
 }
