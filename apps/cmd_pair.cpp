@@ -38,7 +38,9 @@ int run_pair(Args& a) {
   ctx->warm_programs();
   const double t_setup = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_setup0).count();
   const MemberProducts ms = prepare_member(s, o, o.potential.dx_source, ctx.get());
-  const MemberProducts mt = prepare_member(t, o, o.potential.dx_target, ctx.get());
+  PairOptions target_options = o;
+  target_options.residues = false;  // a target's own vertices get no residues (its mapped ones do)
+  const MemberProducts mt = prepare_member(t, target_options, o.potential.dx_target, ctx.get());
   for (const MemberProducts* m : {&ms, &mt})
     if (m->from_pdb2pqr) std::printf("%s: %s\n", m->structure.label.c_str(), summary(m->pdb2pqr).c_str());
   PairResult r = compare_pair(ms, mt, o, ctx.get());
