@@ -70,6 +70,15 @@ struct EnsembleSummary {
   std::vector<bool> device_retired;       // per device: retired after failing pairs (DeviceHealth)
 };
 
+// How o.memory_budget_mb is shared, with the members' largest estimates: the member cache
+// (o.member_cache, or as many members as half of the budget beyond the program's holds, at
+// least 2), then the pairs in flight (o.max_in_flight, or as many as the rest holds, at least 1
+// and at most threads + 1).
+struct MemoryPlan {
+  std::size_t in_flight = 1, cache = 2;
+};
+MemoryPlan plan_memory(const std::vector<Structure>& members, const EnsembleOptions& o, std::size_t threads);
+
 // Nodes: pairs (input) → limiter (max_in_flight pairs) → admit → the member stages
 // (member_cache ⇄ member_products) → self_pairs (a member against itself goes straight to
 // record) → the pair stages (align → lattice → [a free device slot] gvf → map → refine [the
@@ -126,6 +135,8 @@ private:
   std::string dir_;
   std::vector<std::unique_ptr<ContextPool>> pools_;  // one per device
   ContextPool& pool_;                                // the first: member stage, pair outputs
+  std::size_t threads_ = 0;
+  MemoryPlan memory_;  // plan_memory's, made once: the cache's size and max_in_flight_
   MemberCache cache_;
   std::unique_ptr<Journal> journal_;
   PairPlan plan_;         // planned → owned → done → pending, made by run()
@@ -134,7 +145,7 @@ private:
   Interrupter* interrupter_ = nullptr;
   std::atomic<std::size_t> in_flight_{0}, peak_in_flight_{0};
   std::vector<PairRecord> records_, all_records_;
-  std::size_t max_in_flight_ = 0, threads_ = 0;
+  std::size_t max_in_flight_ = 0;
 
   tbb::flow::graph graph_;
   tbb::flow::input_node<PairTask> pairs_;
@@ -156,14 +167,6 @@ private:
 // Rough bytes a member's products and a pair in flight take (for the budget).
 double estimate_member_mb(const Structure& s, const DensityOptions& o);
 double estimate_pair_mb(const Structure& s, const DensityOptions& o);
-// How o.memory_budget_mb is shared, with the members' largest estimates: the member cache
-// (o.member_cache, or as many members as half of the budget beyond the program's holds, at
-// least 2), then the pairs in flight (o.max_in_flight, or as many as the rest holds, at least 1
-// and at most threads + 1).
-struct MemoryPlan {
-  std::size_t in_flight = 1, cache = 2;
-};
-MemoryPlan plan_memory(const std::vector<Structure>& members, const EnsembleOptions& o, std::size_t threads);
 // Peak resident set of this process so far (VmHWM), MB.
 double peak_rss_mb();
 

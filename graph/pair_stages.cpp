@@ -175,11 +175,10 @@ std::pair<std::vector<float>, std::vector<float>> sample_potentials_pair(PairRes
 void residues_of(PairResult& r, const MemberProducts& S, const MemberProducts& T) {
   r.target_residues = residue_descriptors(T.surface_structure, r.mapped, r.unmapped, r.local);
   const Mesh source{r.source_positions, {}, r.mapped.triangles};
-  const bool kept = S.surface_residues && S.surface_residues->point_residue.size() == S.surface.mesh.positions.size();
-  r.source_residues =
-      kept ? residue_descriptors(nearest_residues(S.surface_structure, source.positions, *S.surface_residues), source,
-                                 r.unmapped, r.local)
-           : residue_descriptors(S.surface_structure, source, r.unmapped, r.local);
+  const ResidueAssignment a = S.surface_residues
+                                  ? nearest_residues(S.surface_structure, source.positions, *S.surface_residues)
+                                  : nearest_residues(S.surface_structure, source.positions);
+  r.source_residues = residue_descriptors(a, source, r.unmapped, r.local);
   r.target_structure = T.structure;
 }
 
