@@ -62,43 +62,37 @@ __attribute__((always_inline)) inline float4 sample(__global const float4* f, fl
   return c0 * (1.0f - fz) + c1 * fz;
 }
 
-// dρ/d(axis) at a node, per Å (ScalarField::packed_with_gradient()'s definition), ρ = .w.
-inline float node_derivative(__global const float4* f, int i, int j, int k, int axis, int nx,
-                             int ny, int nz, float spacing) {
-  const int n = axis == 0 ? nx : (axis == 1 ? ny : nz);
-  const int c = axis == 0 ? i : (axis == 1 ? j : k);
-  if (n < 2) return 0.0f;
+// dρ/d(axis) along one lattice axis at a node, per Å (ScalarField::packed_with_gradient()'s
+// definition): the central difference of the ρ (.w) of the nodes at offsets ±stride, one-sided
+// at the faces; c is the node's coordinate on that axis of n nodes (0 when n < 2).
+__attribute__((always_inline)) inline float axis_derivative(__global const float4* f, size_t at, int c, int n,
+                                                            size_t stride, float spacing) {
   const int lo = max(c - 1, 0), hi = min(c + 1, n - 1);
-  float vhi, vlo;
-  if (axis == 0) {
-    vhi = f[node(hi, j, k, nx, ny)].w;
-    vlo = f[node(lo, j, k, nx, ny)].w;
-  } else if (axis == 1) {
-    vhi = f[node(i, hi, k, nx, ny)].w;
-    vlo = f[node(i, lo, k, nx, ny)].w;
-  } else {
-    vhi = f[node(i, j, hi, nx, ny)].w;
-    vlo = f[node(i, j, lo, nx, ny)].w;
-  }
-  return (vhi - vlo) / ((float)(hi - lo) * spacing);
+  const float vhi = f[at + (size_t)(hi - c) * stride].w, vlo = f[at - (size_t)(c - lo) * stride].w;
+  return n < 2 ? 0.0f : (vhi - vlo) / ((float)(hi - lo) * spacing);
 }
 
-// Trilinearly interpolated node gradient of ρ (ScalarField::gradient()), per Å.
-inline float3 sample_gradient(__global const float4* f, float ux, float uy, float uz, int nx,
-                              int ny, int nz, float spacing) {
+// Trilinearly interpolated node gradient of ρ (ScalarField::gradient()), per Å: the corners in
+// the serial reference's order (x fastest), each weight ((wx·wy)·wz), each sum in that order.
+// Unrolled and without branches, so that a CPU device runs work-items side by side.
+__attribute__((always_inline)) inline float3 sample_gradient(__global const float4* f, float ux, float uy,
+                                                             float uz, int nx, int ny, int nz, float spacing) {
   int i, j, k;
   float fx, fy, fz;
   locate(ux, nx, &i, &fx);
   locate(uy, ny, &j, &fy);
   locate(uz, nz, &k, &fz);
+  const size_t sy = (size_t)nx, sz = (size_t)nx * (size_t)ny;
   float3 g = (float3)(0.0f, 0.0f, 0.0f);
+#pragma unroll
   for (int c = 0; c < 8; ++c) {
     const int di = c & 1, dj = (c >> 1) & 1, dk = (c >> 2) & 1;
     const int ii = min(i + di, nx - 1), jj = min(j + dj, ny - 1), kk = min(k + dk, nz - 1);
     const float w = (di ? fx : 1.0f - fx) * (dj ? fy : 1.0f - fy) * (dk ? fz : 1.0f - fz);
-    g.x = g.x + node_derivative(f, ii, jj, kk, 0, nx, ny, nz, spacing) * w;
-    g.y = g.y + node_derivative(f, ii, jj, kk, 1, nx, ny, nz, spacing) * w;
-    g.z = g.z + node_derivative(f, ii, jj, kk, 2, nx, ny, nz, spacing) * w;
+    const size_t at = node(ii, jj, kk, nx, ny);
+    g.x = g.x + axis_derivative(f, at, ii, nx, 1, spacing) * w;
+    g.y = g.y + axis_derivative(f, at, jj, ny, sy, spacing) * w;
+    g.z = g.z + axis_derivative(f, at, kk, nz, sz, spacing) * w;
   }
   return g;
 }
