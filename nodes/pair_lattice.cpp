@@ -41,12 +41,10 @@ ScalarField embed(const ScalarField& field, const Lattice& dest) {
 
 namespace {
 
-// field.sample(p) where field.contains(p), else 0: the same test and the same trilinear
-// arithmetic, with p taken to lattice coordinates once (inside, locate()'s clamps do nothing).
-inline float sample_inside(const ScalarField& field, const Vec3& p) {
+// Trilinear interpolation of field at lattice coordinates u inside its box (ScalarField::sample's
+// arithmetic; inside, locate()'s clamps do nothing).
+inline float trilinear_inside(const ScalarField& field, float ux, float uy, float uz) {
   const Lattice& l = field.lattice;
-  const Vec3 u = l.to_lattice(p);
-  if (!(u.x >= 0 && u.y >= 0 && u.z >= 0 && u.x <= l.nx - 1 && u.y <= l.ny - 1 && u.z <= l.nz - 1)) return 0.0f;
   auto cell = [](float c, int n, int& i, float& f) {
     if (n < 2) {
       i = 0, f = 0;
@@ -57,7 +55,7 @@ inline float sample_inside(const ScalarField& field, const Vec3& p) {
   };
   int i, j, k;
   float fx, fy, fz;
-  cell(u.x, l.nx, i, fx), cell(u.y, l.ny, j, fy), cell(u.z, l.nz, k, fz);
+  cell(ux, l.nx, i, fx), cell(uy, l.ny, j, fy), cell(uz, l.nz, k, fz);
   const std::size_t sx = l.nx > 1 ? 1 : 0, sy = l.ny > 1 ? std::size_t(l.nx) : 0,
                     sz = l.nz > 1 ? std::size_t(l.nx) * std::size_t(l.ny) : 0;
   const float* v = field.values.data() + l.index(i, j, k);
@@ -72,14 +70,44 @@ inline float sample_inside(const ScalarField& field, const Vec3& p) {
 
 }  // namespace
 
+// Node x of dest goes to q = r^T (x − t), then to field's lattice coordinates (q − o) / Δ, and
+// is sampled where field.contains(q), else 0: field.sample()'s test and arithmetic. The same
+// float expressions as apply_inverse(dest.node(i, j, k)) evaluated node by node, arranged so
+// that a row's coordinates are computed together: along a row only x − t.x changes, and each
+// component of q is (r_0c·(x − t.x) + r_1c·(y − t.y)) + r_2c·(z − t.z) in that order, so the
+// products r_0c·(x − t.x) are tabulated once per lattice and the other two once per row.
 ScalarField resample(const ScalarField& field, const RigidTransform& to_dest, const Lattice& dest) {
   ScalarField out;
   out.lattice = dest;
   out.values.resize(dest.voxels());
+  const Lattice& l = field.lattice;
+  const float(&r)[3][3] = to_dest.r;
+  const std::size_t nx = std::size_t(dest.nx);
+  std::vector<float> ax(nx), ay(nx), az(nx), ux(nx), uy(nx), uz(nx);
+  for (std::size_t i = 0; i < nx; ++i) {
+    const float dx = (dest.origin.x + float(i) * dest.spacing) - to_dest.t.x;
+    ax[i] = r[0][0] * dx, ay[i] = r[0][1] * dx, az[i] = r[0][2] * dx;
+  }
+  const float top_x = float(l.nx - 1), top_y = float(l.ny - 1), top_z = float(l.nz - 1);
   float* o = out.values.data();
-  for (int k = 0; k < dest.nz; ++k)
-    for (int j = 0; j < dest.ny; ++j)
-      for (int i = 0; i < dest.nx; ++i) *o++ = sample_inside(field, to_dest.apply_inverse(dest.node(i, j, k)));
+  for (int k = 0; k < dest.nz; ++k) {
+    const float dz = (dest.origin.z + float(k) * dest.spacing) - to_dest.t.z;
+    const float zx = r[2][0] * dz, zy = r[2][1] * dz, zz = r[2][2] * dz;
+    for (int j = 0; j < dest.ny; ++j, o += nx) {
+      const float dy = (dest.origin.y + float(j) * dest.spacing) - to_dest.t.y;
+      const float yx = r[1][0] * dy, yy = r[1][1] * dy, yz = r[1][2] * dy;
+      for (std::size_t i = 0; i < nx; ++i) {  // vectorises: no gathers, no branches
+        ux[i] = (((ax[i] + yx) + zx) - l.origin.x) / l.spacing;
+        uy[i] = (((ay[i] + yy) + zy) - l.origin.y) / l.spacing;
+        uz[i] = (((az[i] + yz) + zz) - l.origin.z) / l.spacing;
+      }
+      for (std::size_t i = 0; i < nx; ++i) {
+        const bool inside = ux[i] >= 0 && uy[i] >= 0 && uz[i] >= 0 && ux[i] <= top_x && uy[i] <= top_y &&
+                            uz[i] <= top_z;
+        o[i] = inside ? trilinear_inside(field, ux[i], uy[i], uz[i]) : 0.0f;
+      }
+    }
+  }
   return out;
 }
 

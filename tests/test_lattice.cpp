@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "nodes/lattice.hpp"
+#include "nodes/pair_lattice.hpp"
 
 using namespace surfdiff;
 
@@ -37,4 +39,39 @@ TEST(ScalarField, TrilinearSamplingAndGradientAreExactForALinearField) {
   const std::vector<float> packed = f.packed_with_gradient();
   ASSERT_EQ(packed.size(), 4 * f.values.size());
   EXPECT_FLOAT_EQ(packed[4 * f.lattice.index(1, 2, 3) + 2], -3.0f);
+}
+
+// resample() computes a row's coordinates together; every node must still get what the plain
+// node-by-node expression gives, field.sample(r^T (x − t)) inside field's box and 0 outside,
+// bit for bit, on a turned lattice that reaches past field's box on every side.
+TEST(ScalarField, ResampleEqualsTheNodeByNodeSampleBitForBit) {
+  ScalarField f;
+  f.lattice = Lattice::covering({-7.3f, 2.1f, -4.4f}, {9.8f, 15.2f, 6.6f}, 0.75f, 1.0f);
+  f.values.resize(f.lattice.voxels());
+  for (std::size_t n = 0; n < f.values.size(); ++n) f.values[n] = std::sin(0.37f * float(n)) + 0.01f * float(n % 97);
+  RigidTransform R;  // a turn of 0.7 rad about (1, 2, 3)/|…| and a shift
+  const float c = std::cos(0.7f), s = std::sin(0.7f), C = 1 - c;
+  const float x = 1 / std::sqrt(14.0f), y = 2 / std::sqrt(14.0f), z = 3 / std::sqrt(14.0f);
+  const float r[3][3] = {{c + x * x * C, x * y * C - z * s, x * z * C + y * s},
+                         {y * x * C + z * s, c + y * y * C, y * z * C - x * s},
+                         {z * x * C - y * s, z * y * C + x * s, c + z * z * C}};
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) R.r[a][b] = r[a][b];
+  R.t = Vec3(1.3f, -0.6f, 2.9f);
+  const Lattice dest = Lattice::covering({-12.0f, -4.0f, -9.0f}, {14.0f, 19.0f, 12.0f}, 0.75f, 0.0f);
+  const ScalarField out = resample(f, R, dest);
+  ASSERT_EQ(out.values.size(), dest.voxels());
+  std::size_t inside = 0, differ = 0;
+  for (int k = 0; k < dest.nz; ++k)
+    for (int j = 0; j < dest.ny; ++j)
+      for (int i = 0; i < dest.nx; ++i) {
+        const Vec3 q = R.apply_inverse(dest.node(i, j, k));
+        const float want = f.contains(q) ? f.sample(q) : 0.0f;
+        inside += f.contains(q);
+        const float got = out.values[dest.index(i, j, k)];
+        differ += std::memcmp(&want, &got, sizeof got) != 0;
+      }
+  EXPECT_EQ(differ, 0u);
+  EXPECT_GT(inside, dest.voxels() / 10);
+  EXPECT_LT(inside, dest.voxels());
 }
