@@ -1,7 +1,10 @@
 #include "graph/pair_stages.hpp"
 
 #include <cstdio>
+#include <optional>
 #include <utility>
+
+#include <tbb/parallel_invoke.h>
 
 #include "graph/clock.hpp"
 #include "nodes/error.hpp"
@@ -171,15 +174,33 @@ std::pair<std::vector<float>, std::vector<float>> sample_potentials_pair(PairRes
 
 // Each point goes to the residue of the nearest atom the surface was built from (a rebuilt side
 // chain's own residue); the PDB written is the input's. The source's first vertices are its own
-// mesh's, whose residues the member keeps (MemberProducts::surface_residues).
-void residues_of(PairResult& r, const MemberProducts& S, const MemberProducts& T) {
-  r.target_residues = residue_descriptors(T.surface_structure, r.mapped, r.unmapped, r.local);
+// mesh's, whose residues the member keeps (MemberProducts::surface_residues). The searches need
+// only the positions, so they run beside PIPSA's index; residues_of() then gathers them.
+struct PairResidues {
+  ResidueAssignment target, source;
+};
+
+PairResidues nearest_pair_residues(const PairResult& r, const MemberProducts& S, const MemberProducts& T) {
+  PairResidues a;
+  a.target = nearest_residues(T.surface_structure, r.mapped.positions);
+  a.source = S.surface_residues ? nearest_residues(S.surface_structure, r.source_positions, *S.surface_residues)
+                                : nearest_residues(S.surface_structure, r.source_positions);
+  return a;
+}
+
+void residues_of(PairResult& r, const PairResidues& a, const MemberProducts& T) {
+  r.target_residues = residue_descriptors(a.target, r.mapped, r.unmapped, r.local);
   const Mesh source{r.source_positions, {}, r.mapped.triangles};
-  const ResidueAssignment a = S.surface_residues
-                                  ? nearest_residues(S.surface_structure, source.positions, *S.surface_residues)
-                                  : nearest_residues(S.surface_structure, source.positions);
-  r.source_residues = residue_descriptors(a, source, r.unmapped, r.local);
+  r.source_residues = residue_descriptors(a.source, source, r.unmapped, r.local);
   r.target_structure = T.structure;
+}
+
+// SI_pipsa and ED_pipsa on the skins of the atoms the potentials were computed for (pdb2pqr's,
+// with --potential apbs); the target's skin as its member kept it when of this spacing.
+PipsaSimilarity pipsa_of(const MemberProducts& S, const MemberProducts& T, const RigidTransform& R, float spacing) {
+  const bool kept = T.pipsa_skin && T.pipsa_skin->lattice.spacing == spacing;
+  return kept ? pipsa_similarity(S.surface_structure, *S.potential, *T.pipsa_skin, *T.potential, R)
+              : pipsa_similarity(S.surface_structure, *S.potential, T.surface_structure, *T.potential, R, spacing);
 }
 
 // The run's counters and the stages' times, as PairResult keeps them.
@@ -213,26 +234,31 @@ PairResult measure_stage(const MemberProducts& S, const MemberProducts& T, const
   const Mesh& source_mesh = S.surface.mesh;
   r.mapped = m.mapped;
   r.converged = m.converged;
-  r.unmapped = unmapped_triangles(r.mapped, r.lattice, g.active_T, o.unmapped);
   r.source_positions.resize(r.mapped.positions.size());
   for (std::size_t v = 0; v < r.source_positions.size(); ++v)
     r.source_positions[v] = v < source_mesh.positions.size() ? source_mesh.positions[v]
                                                               : R.apply_inverse(m.source_in_T[v]);
-  auto phi = sample_potentials_pair(r, S, T, o);
-  r.local = local_descriptors(std::move(phi.first), std::move(phi.second), std::vector<float>(m.g));
-  r.global = global_descriptors(r.mapped, r.local, r.unmapped);
+  // PIPSA's index (the longest part: 11 ms of a CALB pair) on one core, the descriptors and
+  // then the residue searches on another, as TBB tasks: a lone pair's measure takes the time of
+  // its longest half, and the results do not depend on which core ran what.
+  std::optional<PipsaSimilarity> pipsa;
+  std::optional<PairResidues> residues;
+  tbb::parallel_invoke(
+      [&] {
+        if (S.potential && T.potential) pipsa = pipsa_of(S, T, R, r.lattice.spacing);
+      },
+      [&] {
+        r.unmapped = unmapped_triangles(r.mapped, r.lattice, g.active_T, o.unmapped);
+        auto phi = sample_potentials_pair(r, S, T, o);
+        r.local = local_descriptors(std::move(phi.first), std::move(phi.second), std::vector<float>(m.g));
+        r.global = global_descriptors(r.mapped, r.local, r.unmapped);
+        r.mapped.normals = vertex_normals(r.mapped);
+        if (o.residues) residues = nearest_pair_residues(r, S, T);
+      });
   r.global.RMSD = r.alignment.rmsd;
-  if (r.global.has_attribute) {
-    // The skins of the atoms the potentials were computed for (pdb2pqr's, with --potential apbs).
-    const bool kept = T.pipsa_skin && T.pipsa_skin->lattice.spacing == r.lattice.spacing;
-    const PipsaSimilarity p =
-        kept ? pipsa_similarity(S.surface_structure, *S.potential, *T.pipsa_skin, *T.potential, R)
-             : pipsa_similarity(S.surface_structure, *S.potential, T.surface_structure, *T.potential, R,
-                                r.lattice.spacing);
-    r.global.SI_pipsa = p.SI, r.global.ED_pipsa = p.ED, r.global.pipsa_points = double(p.points);
-  }
-  r.mapped.normals = vertex_normals(r.mapped);
-  if (o.residues) residues_of(r, S, T);
+  if (r.global.has_attribute && pipsa)
+    r.global.SI_pipsa = pipsa->SI, r.global.ED_pipsa = pipsa->ED, r.global.pipsa_points = double(pipsa->points);
+  if (residues) residues_of(r, *residues, T);
   r.times.t_meas = now_ms() - t0;
   if (include_member_times) {
     r.times.t_vol += S.t_vol + T.t_vol;
