@@ -1,5 +1,7 @@
 #include "nodes/marching_tetrahedra.hpp"
 
+#include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -18,9 +20,20 @@ struct Extractor {
   const ScalarField& f;
   float iso;
   Surface& out;
-  std::vector<std::int32_t> edge_vertex;  // 7 slots per node (directions 1..7), −1 = none
+  // The vertex on each edge that starts at a node (7 directions), −1 = none yet, for the two
+  // node planes that the cells of plane k touch (k and k + 1, by parity): begin_plane(k)
+  // clears the plane that cells k − 1 alone used, so the slots stay small enough for the cache
+  // while each edge's vertex is still made once, in the same order as with a slot per node.
+  std::vector<std::int32_t> edge_vertex =
+      std::vector<std::int32_t>(2 * 7 * std::size_t(f.lattice.nx) * std::size_t(f.lattice.ny), -1);
 
   float value(std::size_t node) const { return nudged(f.values[node], iso); }
+
+  void begin_plane(int k) {
+    const std::size_t plane = 7 * std::size_t(f.lattice.nx) * std::size_t(f.lattice.ny);
+    const auto first = edge_vertex.begin() + std::ptrdiff_t(std::size_t((k + 1) & 1) * plane);
+    if (k > 0) std::fill(first, first + std::ptrdiff_t(plane), -1);
+  }
 
   std::uint32_t vertex_on_edge(int i, int j, int k, int p, int q) {
     const int dir = q & ~p;
@@ -28,7 +41,9 @@ struct Extractor {
     const int* dd = tetrahedra::kDirection[dir];
     const int ai = i + dp[0], aj = j + dp[1], ak = k + dp[2];
     const std::size_t a = f.lattice.index(ai, aj, ak);
-    std::int32_t& slot = edge_vertex[7 * a + std::size_t(dir - 1)];
+    const std::size_t in_plane = std::size_t(ai) + std::size_t(f.lattice.nx) * std::size_t(aj);
+    const std::size_t planes = std::size_t(ak & 1) * std::size_t(f.lattice.nx) * std::size_t(f.lattice.ny);
+    std::int32_t& slot = edge_vertex[7 * (planes + in_plane) + std::size_t(dir - 1)];
     if (slot >= 0) return std::uint32_t(slot);
     const std::size_t b = f.lattice.index(ai + dd[0], aj + dd[1], ak + dd[2]);
     const float fa = value(a), fb = value(b);
@@ -120,11 +135,13 @@ Surface marching_tetrahedra(const ScalarField& density, const MarchingTetrahedra
   s.lattice = density.lattice;
   s.iso = o.iso;
   s.active.assign(density.lattice.voxels(), 0);
-  Extractor ex{density, o.iso, s, std::vector<std::int32_t>(7 * density.lattice.voxels(), -1)};
+  Extractor ex{density, o.iso, s};
   const Lattice& l = density.lattice;
-  for (int k = 0; k + 1 < l.nz; ++k)
+  for (int k = 0; k + 1 < l.nz; ++k) {
+    ex.begin_plane(k);
     for (int j = 0; j + 1 < l.ny; ++j)
       for (int i = 0; i + 1 < l.nx; ++i) ex.cell(i, j, k);
+  }
   // Outward normals from the density gradient, area-weighted face normals where it vanishes.
   s.mesh.normals.resize(s.mesh.positions.size());
   const std::vector<Vec3> face_based = vertex_normals(s.mesh);
