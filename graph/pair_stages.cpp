@@ -51,7 +51,7 @@ PairGeometry lattice_stage(const MemberProducts& S, const MemberProducts& T, con
   check_voxel_budget(S, T, g.lattice, o);
   g.density_T = embed(T.density.field, g.lattice);
   g.density_S = resample(S.density.field, R, g.lattice);
-  g.active_T = active_cells(g.density_T, o.density.iso);
+  g.active_T = embed_active_cells(T.density.field, T.surface.active, T.surface.iso, g.density_T, o.density.iso);
   g.active_S = active_cells(g.density_S, o.density.iso);
   g.t_lattice = now_ms() - t0;
   return g;

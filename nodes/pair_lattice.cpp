@@ -1,6 +1,7 @@
 #include "nodes/pair_lattice.hpp"
 
 #include <algorithm>
+#include <cstddef>
 #include <cmath>
 #include <stdexcept>
 
@@ -13,29 +14,57 @@ Lattice pair_lattice(const Lattice& target_lattice, const std::vector<DensityAto
   return union_lattice(target_lattice, density_lattice(moved, o));
 }
 
-ScalarField embed(const ScalarField& field, const Lattice& dest) {
-  const Lattice& src = field.lattice;
+namespace {
+
+// Copies the per-node values of src (a lattice of dest's spacing whose nodes are dest's) into
+// their places in out (dest.voxels() values), row by row.
+template <class T>
+void embed_values(const Lattice& src, const std::vector<T>& values, const Lattice& dest, std::vector<T>& out) {
   if (std::fabs(src.spacing - dest.spacing) > 1e-6f * src.spacing)
     throw std::invalid_argument("embed: lattices of different spacing");
-  ScalarField out;
-  out.lattice = dest;
-  out.values.assign(dest.voxels(), 0.0f);
   const int di = int(std::lround((src.origin.x - dest.origin.x) / dest.spacing));
   const int dj = int(std::lround((src.origin.y - dest.origin.y) / dest.spacing));
   const int dk = int(std::lround((src.origin.z - dest.origin.z) / dest.spacing));
+  const int i0 = std::max(0, -di), i1 = std::min(src.nx, dest.nx - di);  // src columns that land in dest
+  if (i0 >= i1) return;
   for (int k = 0; k < src.nz; ++k) {
     const int kk = k + dk;
     if (kk < 0 || kk >= dest.nz) continue;
     for (int j = 0; j < src.ny; ++j) {
       const int jj = j + dj;
       if (jj < 0 || jj >= dest.ny) continue;
-      for (int i = 0; i < src.nx; ++i) {
-        const int ii = i + di;
-        if (ii < 0 || ii >= dest.nx) continue;
-        out.values[dest.index(ii, jj, kk)] = field.values[src.index(i, j, k)];
-      }
+      const auto from = values.begin() + std::ptrdiff_t(src.index(i0, j, k));
+      std::copy(from, from + (i1 - i0), out.begin() + std::ptrdiff_t(dest.index(i0 + di, jj, kk)));
     }
   }
+}
+
+}  // namespace
+
+ScalarField embed(const ScalarField& field, const Lattice& dest) {
+  ScalarField out;
+  out.lattice = dest;
+  out.values.assign(dest.voxels(), 0.0f);
+  embed_values(field.lattice, field.values, dest, out.values);
+  return out;
+}
+
+// Every cell of the embedded field that reaches beyond field's box has its corners on field's
+// faces or outside it (value 0); with every face node below iso (and iso > 0) all those corners
+// are outside the surface, so such cells are inactive, and the others have field's own corners.
+std::vector<std::uint8_t> embed_active_cells(const ScalarField& field, const std::vector<std::uint8_t>& active,
+                                             float active_iso, const ScalarField& embedded, float iso) {
+  const Lattice& l = field.lattice;
+  bool faces_below = iso > 0 && active_iso == iso && active.size() == l.voxels() && l.nx > 1 && l.ny > 1 && l.nz > 1;
+  for (int k = 0; faces_below && k < l.nz; ++k)
+    for (int j = 0; faces_below && j < l.ny; ++j) {
+      const bool face_row = k == 0 || k == l.nz - 1 || j == 0 || j == l.ny - 1;
+      for (int i = 0; i < l.nx; i += face_row ? 1 : l.nx - 1)
+        if (!(field.at(i, j, k) < iso)) faces_below = false;
+    }
+  if (!faces_below) return active_cells(embedded, iso);
+  std::vector<std::uint8_t> out(embedded.lattice.voxels(), 0);
+  embed_values(l, active, embedded.lattice, out);
   return out;
 }
 

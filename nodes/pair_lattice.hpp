@@ -1,9 +1,13 @@
 // The common lattice of a pair: the target's density copied, the source's resampled after alignment.
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include "nodes/alignment.hpp"
 #include "nodes/gaussian_density.hpp"
 #include "nodes/lattice.hpp"
+#include "nodes/surface.hpp"
 
 namespace surfdiff {
 
@@ -15,6 +19,13 @@ Lattice pair_lattice(const Lattice& target_lattice, const std::vector<DensityAto
 // `field` on `dest`, a lattice of the same spacing whose nodes coincide with field's (both on
 // spacing·ℤ³): values copied, zero where field has no node.
 ScalarField embed(const ScalarField& field, const Lattice& dest);
+
+// active_cells(embedded, iso), where embedded = embed(field, embedded.lattice), from `active`,
+// field's own mask at active_iso (Surface::active of field's marching tetrahedra): copied into
+// place when every node on field's faces is below iso (what DensityOptions' padding ensures), so
+// that no cell reaching beyond field's box can be active; computed on `embedded` otherwise.
+std::vector<std::uint8_t> embed_active_cells(const ScalarField& field, const std::vector<std::uint8_t>& active,
+                                             float active_iso, const ScalarField& embedded, float iso);
 
 // `field` (in its own frame) seen in the frame that `to_dest` maps it to: each node x of
 // `dest` gets field(to_dest⁻¹(x)) by trilinear interpolation, zero outside field's box.

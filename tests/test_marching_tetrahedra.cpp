@@ -2,9 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include "nodes/gaussian_density.hpp"
 #include "nodes/marching_tetrahedra.hpp"
+#include "nodes/pair_lattice.hpp"
 #include "nodes/structure.hpp"
 #include "opencl/context.hpp"
 #include "test_support.hpp"
@@ -92,6 +95,38 @@ TEST_P(RealProtein, SurfaceIsAClosedOrientedManifold) {
     }
     EXPECT_TRUE(in_active) << "vertex " << v;
   }
+  // In a larger lattice (a pair's), the copied mask is the mask computed there.
+  Lattice wider = d.field.lattice;
+  wider.origin = wider.origin - Vec3(2, 3, 1) * wider.spacing;
+  wider.nx += 7, wider.ny += 3, wider.nz += 5;
+  const ScalarField embedded = embed(d.field, wider);
+  EXPECT_EQ(embed_active_cells(d.field, s.active, s.iso, embedded, o.iso), active_cells(embedded, o.iso));
+}
+
+// A density at iso on its lattice's face makes active cells that reach beyond the face once it
+// is embedded; the copied mask lacks them, so embed_active_cells must compute them instead.
+TEST(MarchingTetrahedra, EmbeddedActiveCellsOfADensityThatTouchesItsFace) {
+  ScalarField f;
+  f.lattice = Lattice::covering({0, 0, 0}, {5, 4, 6}, 1.0f, 0.0f);
+  f.values.assign(f.lattice.voxels(), 0.2f);
+  f.values[f.lattice.index(2, 2, 3)] = 0.9f;               // inside, away from the faces
+  f.values[f.lattice.index(f.lattice.nx - 1, 1, 2)] = 0.7f;  // on the upper x face
+  const Surface s = marching_tetrahedra(f, {0.5f});
+  Lattice wider = f.lattice;
+  wider.origin = wider.origin - Vec3(1, 1, 1);
+  wider.nx += 3, wider.ny += 2, wider.nz += 2;
+  const ScalarField embedded = embed(f, wider);
+  const std::vector<std::uint8_t> computed = active_cells(embedded, 0.5f);
+  std::vector<std::uint8_t> copied(wider.voxels(), 0);
+  for (int k = 0; k < f.lattice.nz; ++k)
+    for (int j = 0; j < f.lattice.ny; ++j)
+      for (int i = 0; i < f.lattice.nx; ++i) copied[wider.index(i + 1, j + 1, k + 1)] = s.active[f.lattice.index(i, j, k)];
+  ASSERT_NE(copied, computed) << "the face value should activate a cell beyond the face";
+  EXPECT_EQ(embed_active_cells(f, s.active, 0.5f, embedded, 0.5f), computed);
+  f.values[f.lattice.index(f.lattice.nx - 1, 1, 2)] = 0.2f;  // below iso again: the copy holds
+  const Surface below = marching_tetrahedra(f, {0.5f});
+  const ScalarField embedded_below = embed(f, wider);
+  EXPECT_EQ(embed_active_cells(f, below.active, 0.5f, embedded_below, 0.5f), active_cells(embedded_below, 0.5f));
 }
 
 INSTANTIATE_TEST_SUITE_P(SharedData, RealProtein,
