@@ -94,7 +94,8 @@ void member_surface(MemberDraft& d, const PairOptions& o) {
     m.t_vol += now_ms() - t0;
   }
   t0 = now_ms();
-  m.surface = marching_tetrahedra(m.density.field, {o.density.iso});
+  // Without normals: the regularisation moves the vertices and makes them (finish_regularisation).
+  m.surface = marching_tetrahedra(m.density.field, {o.density.iso, false});
   if (m.surface.mesh.triangles.empty())
     throw InputError(m.structure.path, "the surface is empty at iso " + std::to_string(o.density.iso));
   RegularisationOptions ro = o.regularisation;

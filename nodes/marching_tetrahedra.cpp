@@ -142,6 +142,7 @@ Surface marching_tetrahedra(const ScalarField& density, const MarchingTetrahedra
     for (int j = 0; j + 1 < l.ny; ++j)
       for (int i = 0; i + 1 < l.nx; ++i) ex.cell(i, j, k);
   }
+  if (!o.normals) return s;
   // Outward normals from the density gradient, area-weighted face normals where it vanishes.
   s.mesh.normals.resize(s.mesh.positions.size());
   const std::vector<Vec3> face_based = vertex_normals(s.mesh);

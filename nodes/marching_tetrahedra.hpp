@@ -8,6 +8,10 @@ namespace surfdiff {
 
 struct MarchingTetrahedraOptions {
   float iso = 0.5f;
+  // Vertex normals from the density gradient; off for a caller that moves the vertices and
+  // makes its own (regularisation does: finish_regularisation), which saves a gradient sample per
+  // vertex (about 3 ms of a CALB member at 1 Å). Off, mesh.normals is empty.
+  bool normals = true;
 };
 
 // Extracts the iso-surface of `density` (inside where ρ ≥ iso). Every lattice edge holds at

@@ -95,6 +95,13 @@ TEST_P(RealProtein, SurfaceIsAClosedOrientedManifold) {
     }
     EXPECT_TRUE(in_active) << "vertex " << v;
   }
+  // Without normals (what a member asks for: its regularisation makes them): the same mesh.
+  const Surface bare = marching_tetrahedra(d.field, {o.iso, false});
+  EXPECT_EQ(bare.mesh.positions, s.mesh.positions);
+  EXPECT_EQ(bare.mesh.triangles, s.mesh.triangles);
+  EXPECT_EQ(bare.active, s.active);
+  EXPECT_TRUE(bare.mesh.normals.empty());
+  EXPECT_EQ(s.mesh.normals.size(), s.mesh.positions.size());
   // In a larger lattice (a pair's), the copied mask is the mask computed there.
   Lattice wider = d.field.lattice;
   wider.origin = wider.origin - Vec3(2, 3, 1) * wider.spacing;
