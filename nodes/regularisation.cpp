@@ -128,15 +128,17 @@ int regularise_serial(std::vector<Vec3>& pos, const std::vector<int>& start,
 }
 
 
-// The report's distance after, and normals that follow the moved vertices.
+// The report's distance after, and normals that follow the moved vertices: both from one
+// sample per vertex (first_order_distance's expression on it).
 RegularisationReport finish_report(Mesh& mesh, const Lattice& l, const std::vector<float>& packed, float iso,
                                    RegularisationReport r) {
-  for (const Vec3& p : mesh.positions) r.max_distance = std::max(r.max_distance, first_order_distance(packed, l, p, iso));
   mesh.normals.resize(mesh.positions.size());
   const std::vector<Vec3> face_based = vertex_normals(mesh);
   for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
     float s[4];
     sample_packed(packed, l, mesh.positions[v], s);
+    const float glen = std::sqrt(s[1] * s[1] + s[2] * s[2] + s[3] * s[3]);
+    r.max_distance = std::max(r.max_distance, glen > 1e-12f ? std::fabs(s[0] - iso) / glen : 0.0f);
     const Vec3 g(s[1], s[2], s[3]);
     mesh.normals[v] = norm(g) > 1e-12f ? -normalized(g) : face_based[v];
   }
