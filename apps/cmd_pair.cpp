@@ -2,10 +2,8 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
-#include <optional>
 
 #include <CLI/CLI.hpp>
-#include <tbb/parallel_invoke.h>
 
 #include "apps/commands.hpp"
 #include "apps/options.hpp"
@@ -33,31 +31,16 @@ Structure pick_model(const std::string& path, int model, const StructureOptions&
 int run_pair(Args& a) {
   const PairOptions o = a.options.resolve();
 
-  // The device's set-up (PoCL loads its compiler, the programs come from its cache) while the
-  // inputs are read, then both members at once, each on its own queue: a lone pair has both
-  // cores, and each member's products are what they would be alone.
-  std::optional<Structure> s, t;
-  std::shared_ptr<ocl::Context> ctx;
-  double t_setup = 0;
-  tbb::parallel_invoke(
-      [&] {
-        const auto t0 = std::chrono::steady_clock::now();
-        ctx = opencl_context(a.options.surface.device);
-        ctx->warm_programs();
-        t_setup = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      },
-      [&] {
-        s = pick_model(a.source, a.source_model, o.structure, "--source-model");
-        t = pick_model(a.target, a.target_model, o.structure, "--target-model");
-      });
+  const Structure s = pick_model(a.source, a.source_model, o.structure, "--source-model");
+  const Structure t = pick_model(a.target, a.target_model, o.structure, "--target-model");
+  const auto t_setup0 = std::chrono::steady_clock::now();
+  auto ctx = opencl_context(a.options.surface.device);
+  ctx->warm_programs();
+  const double t_setup = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_setup0).count();
+  const MemberProducts ms = prepare_member(s, o, o.potential.dx_source, ctx.get());
   PairOptions target_options = o;
   target_options.residues = false;  // a target's own vertices get no residues (its mapped ones do)
-  const std::shared_ptr<ocl::Context> target_ctx = ctx->fork();
-  std::optional<MemberProducts> source_member, target_member;
-  tbb::parallel_invoke([&] { source_member = prepare_member(*s, o, o.potential.dx_source, ctx.get()); },
-                       [&] { target_member = prepare_member(*t, target_options, o.potential.dx_target, target_ctx.get()); });
-  const MemberProducts& ms = *source_member;
-  const MemberProducts& mt = *target_member;
+  const MemberProducts mt = prepare_member(t, target_options, o.potential.dx_target, ctx.get());
   for (const MemberProducts* m : {&ms, &mt})
     if (m->from_pdb2pqr) std::printf("%s: %s\n", m->structure.label.c_str(), summary(m->pdb2pqr).c_str());
   PairResult r = compare_pair(ms, mt, o, ctx.get());
