@@ -52,12 +52,18 @@ void vertex_adjacency(const Mesh& mesh, std::vector<int>& start, std::vector<int
 
 namespace {
 
+// |phi - iso| / |grad phi| from one sample s = (phi, grad phi): the first-order distance to
+// the level set.
+float first_order_distance(const float s[4], float iso) {
+  const float g = std::sqrt(s[1] * s[1] + s[2] * s[2] + s[3] * s[3]);
+  return g > 1e-12f ? std::fabs(s[0] - iso) / g : 0.0f;
+}
+
 float first_order_distance(const std::vector<float>& packed, const Lattice& l, const Vec3& p,
                            float iso) {
   float s[4];
   sample_packed(packed, l, p, s);
-  const float g = std::sqrt(s[1] * s[1] + s[2] * s[2] + s[3] * s[3]);
-  return g > 1e-12f ? std::fabs(s[0] - iso) / g : 0.0f;
+  return first_order_distance(s, iso);
 }
 
 // The serial reference, step for step the arithmetic of kernels/regularisation.cl.
@@ -129,7 +135,7 @@ int regularise_serial(std::vector<Vec3>& pos, const std::vector<int>& start,
 
 
 // The report's distance after, and normals that follow the moved vertices: both from one
-// sample per vertex (first_order_distance's expression on it).
+// sample per vertex.
 RegularisationReport finish_report(Mesh& mesh, const Lattice& l, const std::vector<float>& packed, float iso,
                                    RegularisationReport r) {
   mesh.normals.resize(mesh.positions.size());
@@ -137,8 +143,7 @@ RegularisationReport finish_report(Mesh& mesh, const Lattice& l, const std::vect
   for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
     float s[4];
     sample_packed(packed, l, mesh.positions[v], s);
-    const float glen = std::sqrt(s[1] * s[1] + s[2] * s[2] + s[3] * s[3]);
-    r.max_distance = std::max(r.max_distance, glen > 1e-12f ? std::fabs(s[0] - iso) / glen : 0.0f);
+    r.max_distance = std::max(r.max_distance, first_order_distance(s, iso));
     const Vec3 g(s[1], s[2], s[3]);
     mesh.normals[v] = norm(g) > 1e-12f ? -normalized(g) : face_based[v];
   }
