@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <stdexcept>
@@ -75,12 +77,21 @@ float beyond_ring(const AtomGrid& g, const std::array<int, 3>& c, int R, const V
   return d;
 }
 
+// (squared distance, atom) as one integer whose order is theirs, by distance and then by atom
+// index: a squared distance is ≥ +0 (never −0, never NaN here), and such floats order as their
+// bits do. Taking the minimum of such keys compiles to a conditional move, where comparing the
+// floats and then the indices made a branch that went one way or the other at random.
+std::uint64_t candidate_key(float d2, int atom) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &d2, sizeof bits);
+  return (std::uint64_t(bits) << 32) | std::uint32_t(atom);  // atom −1: after every atom
+}
+
 // Offers every atom of the box of cells lo … hi to the running best (lowest index among equals).
 // A row of the box's cells holds its atoms together in `positions`, so it is read as one run.
 void search_box(const AtomGrid& g, const std::array<int, 3>& lo, const std::array<int, 3>& hi, const Vec3& p,
                 int& best_atom, float& best_distance2) {
-  int best = best_atom;  // kept in registers: the references could alias the grid
-  float best_d2 = best_distance2;
+  std::uint64_t best = candidate_key(best_distance2, best_atom);
   const Vec3* positions = g.positions.data();
   const int* atom = g.atom.data();
   for (int k = lo[2]; k <= hi[2]; ++k)
@@ -88,14 +99,12 @@ void search_box(const AtomGrid& g, const std::array<int, 3>& lo, const std::arra
       const std::size_t end = g.first[g.index({hi[0], j, k}) + 1];
       for (std::size_t slot = g.first[g.index({lo[0], j, k})]; slot < end; ++slot) {
         const Vec3 d = positions[slot] - p;
-        const float d2 = dot(d, d);
-        const int a = atom[slot];
-        const bool better = d2 < best_d2 || (d2 == best_d2 && a < best);
-        best_d2 = better ? d2 : best_d2;
-        best = better ? a : best;
+        best = std::min(best, candidate_key(dot(d, d), atom[slot]));
       }
     }
-  best_atom = best, best_distance2 = best_d2;
+  const std::uint32_t bits = std::uint32_t(best >> 32);
+  std::memcpy(&best_distance2, &bits, sizeof bits);
+  best_atom = int(std::uint32_t(best));
 }
 
 // The nearest atom to p (lowest index among equals). With a guess (an atom, e.g. the previous

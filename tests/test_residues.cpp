@@ -101,6 +101,31 @@ TEST(Residues, NearestResidueAgreesWithBruteForce) {
   EXPECT_EQ(a.residues[std::size_t(a.point_residue.back())].seqid, s.atoms[100].seqid);
 }
 
+// Exact ties: atoms at the same position in different residues, each in a cell row of its
+// own and in one cell; the point is given to the atom of lowest index, whatever the order in
+// which the search meets them (a guess from the previous point, or a fresh search).
+TEST(Residues, NearestResidueTiesGoToTheLowerAtomIndex) {
+  Structure s;
+  s.path = "ties";
+  auto atom = [&](Vec3 p, int seqid) {
+    Atom a;
+    a.position = p, a.seqid = seqid, a.residue = "GLY", a.chain = "A", a.element = "C";
+    s.atoms.push_back(a);
+  };
+  atom({20, 0, 0}, 1);   // far: the first point's search starts here
+  atom({0, 0, 0}, 2);
+  atom({0, 0, 0}, 3);    // the same place as atom 1, a higher index
+  atom({0, 9, 0}, 4);
+  atom({0, -9, 0}, 5);
+  const std::vector<Vec3> points = {{19, 0, 0}, {0, 0, 1.5f}, {0, 0, -1.5f}, {1, 1, 1}, {0, 4.5f, 0}};
+  const ResidueAssignment a = nearest_residues(s, points);
+  std::vector<int> seqid;
+  for (int r : a.point_residue) seqid.push_back(a.residues[std::size_t(r)].seqid);
+  // {0, 4.5, 0} is as far from atoms 1/2 as from atom 3: 4.5 Å each; the lowest index wins.
+  EXPECT_EQ(seqid, (std::vector<int>{1, 2, 2, 2, 2}));
+  for (float cell : {1.0f, 3.0f, 50.0f}) EXPECT_EQ(nearest_residues(s, points, cell).point_residue, a.point_residue);
+}
+
 // Points in runs of neighbours, as a surface's vertices come (each one's search starts from the
 // previous point's atom): 2.5 Å off every atom in file order, and a second time over; the atom
 // found is the brute-force nearest, ties to the lower index. Given the assignment of the first
