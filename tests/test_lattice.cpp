@@ -1,10 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <vector>
 
 #include "nodes/lattice.hpp"
 #include "nodes/pair_lattice.hpp"
+#include "nodes/unmapped_triangles.hpp"
 
 using namespace surfdiff;
 
@@ -74,4 +78,54 @@ TEST(ScalarField, ResampleEqualsTheNodeByNodeSampleBitForBit) {
   EXPECT_EQ(differ, 0u);
   EXPECT_GT(inside, dest.voxels() / 10);
   EXPECT_LT(inside, dest.voxels());
+}
+
+// in_active_cell against its definition with std::floor, node by node over a lattice with one
+// active cell in each corner and some inside: points on the faces, just inside and outside
+// them (±tolerance), beyond the box on every side, and at random; tolerances below and above
+// half a cell.
+TEST(UnmappedTriangles, InActiveCellIsItsDefinitionAtTheFacesAndBeyond) {
+  Lattice l;
+  l.origin = {-2.0f, 1.0f, 0.5f}, l.spacing = 0.75f, l.nx = 6, l.ny = 5, l.nz = 4;
+  const int cx = l.nx - 1, cy = l.ny - 1, cz = l.nz - 1;  // cells per axis
+  std::vector<std::uint8_t> active(l.voxels(), 0);
+  for (int k : {0, cz - 1})
+    for (int j : {0, cy - 1})
+      for (int i : {0, cx - 1}) active[l.index(i, j, k)] = 1;
+  active[l.index(2, 1, 1)] = 1;
+  auto reference = [&](const Vec3& p, float tol) {
+    const Vec3 u = l.to_lattice(p);
+    const int n[3] = {l.nx, l.ny, l.nz};
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::max(0, int(std::floor(u[a] - tol)));
+      hi[a] = std::min(n[a] - 2, int(std::floor(u[a] + tol)));
+      if (lo[a] > hi[a]) return false;
+    }
+    for (int k = lo[2]; k <= hi[2]; ++k)
+      for (int j = lo[1]; j <= hi[1]; ++j)
+        for (int i = lo[0]; i <= hi[0]; ++i)
+          if (active[l.index(i, j, k)]) return true;
+    return false;
+  };
+  std::vector<float> coords;  // lattice coordinates along one axis
+  for (float c = -2.0f; c <= 7.0f; c += 0.25f)
+    for (float d : {-0.06f, -0.05f, -0.04f, 0.0f, 0.04f, 0.05f, 0.06f}) coords.push_back(c + d);
+  std::size_t inside = 0, checked = 0;
+  for (float tol : {0.0f, 0.05f, 0.3f, 1.2f})
+    for (float x : coords)
+      for (float y : {-1.05f, -0.05f, 0.0f, 0.5f, 1.0f, 3.0f, 3.95f, 4.0f, 4.05f, 9.0f})
+        for (float z : {-0.05f, 0.0f, 1.5f, 2.97f, 3.0f, 3.03f}) {
+          const Vec3 p = l.origin + Vec3(x, y, z) * l.spacing;
+          const bool want = reference(p, tol);
+          ASSERT_EQ(in_active_cell(p, l, active, tol), want) << x << " " << y << " " << z << " tol " << tol;
+          inside += want, ++checked;
+        }
+  EXPECT_GT(inside, checked / 10);  // both answers are well represented
+  EXPECT_LT(inside, checked * 9 / 10);
+  const float inf = std::numeric_limits<float>::infinity();
+  EXPECT_FALSE(in_active_cell({inf, 0, 0}, l, active, 0.05f));
+  EXPECT_FALSE(in_active_cell({std::nanf(""), 2, 1}, l, active, 0.05f));
+  EXPECT_FALSE(in_active_cell({1e30f, 2, 1}, l, active, 0.05f));
+  EXPECT_FALSE(in_active_cell({-1e30f, 2, 1}, l, active, 0.05f));
 }
