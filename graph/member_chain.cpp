@@ -94,6 +94,7 @@ void member_surface(MemberDraft& d, const PairOptions& o) {
     m.t_vol += now_ms() - t0;
   }
   t0 = now_ms();
+  m.density_max = density_bound(m.density.field.values);
   // Without normals: the regularisation moves the vertices and makes them (finish_regularisation).
   m.surface = marching_tetrahedra(m.density.field, {o.density.iso, false});
   if (m.surface.mesh.triangles.empty())

@@ -1,6 +1,7 @@
 // The pair comparison as one chain of nodes: per-member products, then source → target mapping.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -72,6 +73,9 @@ struct MemberProducts {
   Pdb2pqrChanges pdb2pqr;  // when from_pdb2pqr
   std::vector<DensityAtom> atoms;
   Density density;      // own frame, own lattice
+  // density_bound(density): bounds the pair lattice's copy of it and its resampling (each
+  // value a convex combination of these, within rounding) for the mapping (MappingOptions).
+  float density_max = std::numeric_limits<float>::infinity();
   Surface surface;      // regularised mesh, own frame
   std::shared_ptr<const ScalarAttribute> potential;  // null: no attribute
   // PIPSA's skin of surface_structure at the density spacing, for the pairs this member is the

@@ -19,6 +19,12 @@ MappingOptions mapping_options(const PairOptions& o) {
   return mo;
 }
 
+MappingOptions mapping_options(const PairOptions& o, float reach_max) {
+  MappingOptions mo = mapping_options(o);
+  mo.reach_max = reach_max;
+  return mo;
+}
+
 namespace {
 
 void check_voxel_budget(const MemberProducts& S, const MemberProducts& T, const Lattice& l,
@@ -53,6 +59,7 @@ PairGeometry lattice_stage(const MemberProducts& S, const MemberProducts& T, con
   g.density_S = resample(S.density.field, R, g.lattice);
   g.active_T = embed_active_cells(T.density.field, T.surface.active, T.surface.iso, g.density_T, o.density.iso);
   g.active_S = active_cells(g.density_S, o.density.iso);
+  g.max_S = S.density_max, g.max_T = T.density_max;
   g.t_lattice = now_ms() - t0;
   return g;
 }
@@ -87,7 +94,7 @@ PairMapping map_stage(const MemberProducts& S, const PairAlignment& a, const Pai
                       const PairField& f, const PairOptions& o, const ocl::Context* ctx) {
   const double t0 = now_ms();
   PairMapping m = map_start(S, a);
-  map_finish(m, deform_onto(m.source_in_T, f.gvf, g.density_T, mapping_options(o), ctx));
+  map_finish(m, deform_onto(m.source_in_T, f.gvf, g.density_T, mapping_options(o, g.max_T), ctx));
   m.t_map = now_ms() - t0;
   return m;
 }
@@ -125,11 +132,11 @@ void refine_append(PairMapping& m, RefineLevel level, const VertexPaths& onto_T,
 PairMapping refine_stage(const PairMapping& in, const PairGeometry& g, const PairField& f,
                          const PairOptions& o, const ocl::Context* ctx) {
   PairMapping m = in;
-  const MappingOptions mo = mapping_options(o);
   while (std::optional<RefineLevel> level = refine_split(m, g, o)) {
     const double t0 = now_ms();
-    const VertexPaths onto_T = deform_onto(level->midpoints, f.gvf, g.density_T, mo, ctx);
-    const VertexPaths back_to_S = deform_onto(onto_T.position, f.gvf, g.density_S, mo, ctx);
+    const VertexPaths onto_T = deform_onto(level->midpoints, f.gvf, g.density_T, mapping_options(o, g.max_T), ctx);
+    const VertexPaths back_to_S =
+        deform_onto(onto_T.position, f.gvf, g.density_S, mapping_options(o, g.max_S), ctx);
     m.t_back += now_ms() - t0;
     refine_append(m, std::move(*level), onto_T, back_to_S);
   }

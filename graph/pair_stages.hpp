@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -18,6 +19,8 @@ enum class StagePlace { Host, Device };
 
 // The mapping options of a pair (its isovalue set from the density's).
 MappingOptions mapping_options(const PairOptions& o);
+// The same for a walk whose reach density's values are at most reach_max.
+MappingOptions mapping_options(const PairOptions& o, float reach_max);
 
 // align: S's rigid transform onto T (identity without alignment).
 struct PairAlignment {
@@ -31,6 +34,9 @@ struct PairGeometry {
   Lattice lattice;
   ScalarField density_S, density_T;
   std::vector<std::uint8_t> active_S, active_T;
+  // Bounds of density_S's and density_T's values: their members' density_max (the walks'
+  // MappingOptions::reach_max).
+  float max_S = std::numeric_limits<float>::infinity(), max_T = std::numeric_limits<float>::infinity();
   double t_lattice = 0;  // ms (t_vol)
 };
 PairGeometry lattice_stage(const MemberProducts& S, const MemberProducts& T, const PairAlignment& a,

@@ -292,7 +292,7 @@ void PairStageNodes::map_body(const PairFlow& in, AsyncNode::gateway_type& gatew
         PairWalkways{device_walkway(ctx, f.gvf, g.density_T), device_walkway(ctx, f.gvf, g.density_S)});
     auto start = std::make_shared<const std::vector<Vec3>>(m->source_in_T);
     start_walk(
-        completion_, ctx, p.walkways->onto_T, start, f, g.density_T, mapping_options(*options_),
+        completion_, ctx, p.walkways->onto_T, start, f, g.density_T, mapping_options(*options_, g.max_T),
         [p, m, t0, finish](VertexPaths paths) {
           map_finish(*m, std::move(paths));
           m->t_map = now_ms() - t0;
@@ -346,16 +346,18 @@ void PairStageNodes::refine_walks_body(const PairFlow& in, AsyncNode::gateway_ty
     const ocl::Context& ctx = *lease->get();
     const double t0 = now_ms();
     auto walks = std::make_shared<RefineWalks>(*p.refining);
-    const MappingOptions mo = mapping_options(*options_);
+    const MappingOptions onto_T = mapping_options(*options_, p.geometry->max_T);
+    const MappingOptions back_to_S = mapping_options(*options_, p.geometry->max_S);
     auto fail = [p, finish](std::exception_ptr e) {
       PairFlow q = p;
       q.error = error_text(e);
       finish(q);
     };
-    auto back = [this, &ctx, p, walks, mo, t0, finish, fail](VertexPaths onto) {
+    auto back = [this, &ctx, p, walks, back_to_S, t0, finish, fail](VertexPaths onto) {
       walks->onto_T = std::move(onto);
       start_walk(completion_, ctx, p.walkways->back_to_S,
-                 std::make_shared<const std::vector<Vec3>>(walks->onto_T.position), *p.field, p.geometry->density_S, mo,
+                 std::make_shared<const std::vector<Vec3>>(walks->onto_T.position), *p.field, p.geometry->density_S,
+                 back_to_S,
                  [p, walks, t0, finish](VertexPaths paths) {
                    walks->back_to_S = std::move(paths);
                    walks->walked = true;
@@ -367,7 +369,7 @@ void PairStageNodes::refine_walks_body(const PairFlow& in, AsyncNode::gateway_ty
                  fail);
     };
     start_walk(completion_, ctx, p.walkways->onto_T, std::make_shared<const std::vector<Vec3>>(walks->level.midpoints),
-               *p.field, p.geometry->density_T, mo, back, fail);
+               *p.field, p.geometry->density_T, onto_T, back, fail);
   });
 }
 

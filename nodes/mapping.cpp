@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
 #include <string>
 
 #include "nodes/error.hpp"
@@ -21,6 +24,24 @@ void MappingOptions::validate() const {
   if (check_every < 1)
     throw InputError("MappingOptions::check_every", "must be ≥ 1, got " + std::to_string(check_every));
   if (!std::isfinite(iso)) throw InputError("--iso", "must be finite");
+  if (!(reach_max >= 0.0f)) throw InputError("MappingOptions::reach_max", "must be ≥ 0 (or infinity)");
+}
+
+// Non-negative floats order as their bits do, as signed integers (a negative value, −0 or a NaN
+// with the sign bit has a negative one): integer reductions, which vectorise, where float ones
+// (NaN rules) do not.
+float density_bound(const std::vector<float>& values) {
+  std::int32_t lo = 0, hi = 0;
+  for (const float x : values) {
+    std::int32_t bits;
+    std::memcpy(&bits, &x, sizeof bits);
+    lo = std::min(lo, bits), hi = std::max(hi, bits);
+  }
+  constexpr std::int32_t kInfinityBits = 0x7f800000;
+  if (lo < 0 || hi >= kInfinityBits) return std::numeric_limits<float>::infinity();
+  float max;
+  std::memcpy(&max, &hi, sizeof max);
+  return max;
 }
 
 namespace {
@@ -285,6 +306,7 @@ DeviceWalk device_walk(const std::vector<Vec3>& start, const GvfField& field, co
   const Lattice& l = reach_density.lattice;
   DeviceWalk w;
   w.grid = ocl::MapGrid{l.origin.x, l.origin.y, l.origin.z, l.spacing, l.nx, l.ny, l.nz};
+  w.grid.reach_max = options.reach_max;
   w.schedule = ocl::MapSchedule{options.initial_step * l.spacing, options.freeze_step * l.spacing,
                                 options.max_iterations, options.check_every, options.iso};
   w.xyz.resize(3 * start.size());

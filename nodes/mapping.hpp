@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "nodes/lattice.hpp"     // for ScalarField
@@ -21,10 +22,18 @@ struct MappingOptions {
                               // fewer than 1% of the vertices still move, each launch runs
                               // twice the steps of the one before (results do not depend on it)
   float iso = 0.5f;           // isovalue of the reach density
+  // An upper bound of the reach density's values, all ≥ 0 (density_bound(); within float
+  // rounding, as ocl::MapGrid::reach_max says), when the caller knows one: the device then skips the gradient at start points it shows cannot be frozen
+  // (ocl::MapGrid::reach_max). Results do not depend on it; infinity: no bound.
+  float reach_max = std::numeric_limits<float>::infinity();
   // Throws InputError naming the option (--map-step, --map-freeze-step, --map-iterations, --iso;
   // check_every, which has none, as MappingOptions::check_every) for a value out of range.
   void validate() const;
 };
+
+// The largest of `values` when all are ≥ 0 and finite (a density's), else infinity: a bound for
+// MappingOptions::reach_max.
+float density_bound(const std::vector<float>& values);
 
 // How a vertex's walk ended.
 enum class PathEnd : std::uint8_t {

@@ -1,6 +1,7 @@
 #include "opencl/mapping.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -88,10 +89,14 @@ cl_event MapWalk::start() {
   frozen_ = ctx_.buffer(sizeof(cl_uint));
   ctx_.fill_zero(frozen_);
   Kernel init = ctx_.kernel("mapping.cl", "map_init");
+  // |∇ρ| ≤ √3·reach_max/Δ: each axis derivative at a node is a difference of two values in
+  // [0, reach_max] over at least one spacing, the interpolated gradient a convex combination of
+  // those; 1 % more covers their float rounding (of the order of 1e-6).
+  const float gradient_bound = 1.01f * std::sqrt(3.0f) * grid_.reach_max / grid_.spacing;
   init.args(pos_, walk_, last_, state_, walkway_, cl_float(grid_.ox), cl_float(grid_.oy), cl_float(grid_.oz),
             cl_float(1.0f / grid_.spacing), cl_float(grid_.spacing), cl_int(grid_.nx), cl_int(grid_.ny),
             cl_int(grid_.nz), cl_float(schedule_.iso), cl_float(schedule_.initial_step),
-            cl_float(schedule_.freeze_bound), frozen_, cl_uint(n_));
+            cl_float(schedule_.freeze_bound), cl_float(gradient_bound), frozen_, cl_uint(n_));
   ctx_.launch(init, n_, 64);
   const int wanted = schedule_.vertices_per_item;
   if (wanted < 0 || wanted > 2)

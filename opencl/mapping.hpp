@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "opencl/context.hpp"  // for Context, Buffer
@@ -14,6 +15,11 @@ struct MapGrid {
   float ox = 0, oy = 0, oz = 0;  // origin, Å
   float spacing = 1.0f;          // Δ, Å
   int nx = 0, ny = 0, nz = 0;
+  // The largest ρ of the reach density (whose values are ≥ 0), or a value no ρ exceeds by more
+  // than float rounding (1e-5 relative): bounds |∇ρ| by √3·reach_max/Δ, so that map_init skips
+  // the gradient of a vertex that bound shows is not frozen at the start. Infinity (no bound)
+  // leaves every vertex to the gradient.
+  float reach_max = std::numeric_limits<float>::infinity();
   std::size_t nodes() const { return std::size_t(nx) * ny * nz; }
 };
 

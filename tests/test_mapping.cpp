@@ -2,9 +2,11 @@
 // identical inputs, backtracking, zero fields, OpenCL against the reference, real proteins.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <memory>
 #include <string>
@@ -416,6 +418,47 @@ TEST(Mapping, BothStepKernelsGiveTheSameWalkBitForBit) {
   EXPECT_GT(most, 16) << "the walk should span more than one launch";
   w.schedule.vertices_per_item = 3;
   EXPECT_THROW(ocl::deform_on_device(*opencl(), w.grid, walkway, w.xyz, w.schedule), std::invalid_argument);
+}
+
+// MappingOptions::reach_max lets map_init skip the gradient where √3·reach_max/Δ already
+// rules out a start freeze: on the source's vertices (most far from T's level set) and on
+// the target's own (most frozen at the start) the walk is the same bit for bit with the
+// bound as without, and the serial walk's. density_bound: the maximum, or no bound.
+TEST(Mapping, TheDensityBoundLeavesTheWalkUnchanged) {
+  const ProteinPair p = protein_pair(trp_cage(1), trp_cage(10), 1.0f, nullptr);
+  std::vector<Vec3> start = p.surface_source.mesh.positions;
+  Mesh target_mesh = marching_tetrahedra(p.target).mesh;
+  regularise(target_mesh, p.target, RegularisationOptions{}, nullptr);
+  start.insert(start.end(), target_mesh.positions.begin(), target_mesh.positions.end());
+  MappingOptions bounded;
+  bounded.reach_max = density_bound(p.target.values);
+  ASSERT_EQ(bounded.reach_max, *std::max_element(p.target.values.begin(), p.target.values.end()));
+  const VertexPaths plain = deform_onto(start, p.field, p.target, MappingOptions{}, opencl());
+  const VertexPaths with_bound = deform_onto(start, p.field, p.target, bounded, opencl());
+  EXPECT_EQ(plain.position, with_bound.position);
+  EXPECT_EQ(plain.g, with_bound.g);
+  EXPECT_EQ(plain.steps, with_bound.steps);
+  EXPECT_EQ(plain.converged, with_bound.converged);
+  expect_same(deform_onto(start, p.field, p.target, bounded, nullptr), with_bound, 1.0f);
+  // Both kinds of start are there: frozen at once, and ruled out by the bound.
+  const float spacing = p.target.lattice.spacing, freeze = MappingOptions{}.freeze_step * spacing;
+  const float bound = 1.01f * std::sqrt(3.0f) * bounded.reach_max / spacing;
+  std::size_t frozen_at_start = 0, ruled_out = 0;
+  for (std::size_t v = 0; v < start.size(); ++v) {
+    frozen_at_start += with_bound.steps[v] == 0 && with_bound.converged[v];
+    ruled_out += !(std::fabs(p.target.sample(start[v]) - 0.5f) < freeze * bound);
+  }
+  EXPECT_GT(frozen_at_start, start.size() / 4);
+  EXPECT_GT(ruled_out, start.size() / 4);
+  EXPECT_EQ(density_bound({0.0f, 2.5f, 1.0f}), 2.5f);
+  EXPECT_TRUE(std::isinf(density_bound({0.5f, -1e-9f})));
+  EXPECT_TRUE(std::isinf(density_bound({0.5f, -0.0f})));
+  EXPECT_TRUE(std::isinf(density_bound({0.5f, std::numeric_limits<float>::infinity()})));
+  EXPECT_TRUE(std::isinf(density_bound({0.5f, std::nanf("")})));
+  std::printf("[ map ] 1l2y 1 -> 10 and onto its own vertices: %zu starts, %zu frozen at the start, %zu ruled "
+              "out by the density bound %.3f\n", start.size(), frozen_at_start, ruled_out, double(bounded.reach_max));
+  bounded.reach_max = -1.0f;
+  EXPECT_THROW(bounded.validate(), InputError);
 }
 
 TEST(Mapping, RealProteinOntoItselfOnlyClosesTheGapToTheLevelSet) {

@@ -107,24 +107,29 @@ __kernel void map_pack(__global const float4* field, __global const float* reach
 }
 
 // Start state: sign from the side of reach's isosurface; a vertex whose first-order distance
-// |ρ − iso| / |∇ρ| is below freeze_bound is frozen at once (counted in *frozen).
+// |ρ − iso| / |∇ρ| is below freeze_bound is frozen at once (counted in *frozen). gradient_bound
+// ≥ every |∇ρ| (MapGrid::reach_max): where even it leaves the distance above freeze_bound, the
+// test fails for the gradient as well (a product of floats grows with its factor), and the
+// gradient's 48 loads are not needed.
 __kernel void map_init(__global float4* pos, __global float2* walk, __global float4* last,
                        __global int4* state, __global const float4* walkway, float ox, float oy,
                        float oz, float inv_spacing, float spacing, int nx, int ny, int nz,
-                       float iso, float initial_step, float freeze_bound, __global uint* frozen,
-                       uint n) {
+                       float iso, float initial_step, float freeze_bound, float gradient_bound,
+                       __global uint* frozen, uint n) {
   const size_t gid = get_global_id(0);
   if (gid >= n) return;
   float4 p = pos[gid];
   const float ux = (p.x - ox) * inv_spacing, uy = (p.y - oy) * inv_spacing,
               uz = (p.z - oz) * inv_spacing;
   const float rho = sample(walkway, ux, uy, uz, nx, ny, nz).w;
-  const float3 g = sample_gradient(walkway, ux, uy, uz, nx, ny, nz, spacing);
-  const float gn = sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
   int status = STATUS_MOVING;
-  if (fabs(rho - iso) < freeze_bound * gn) {
-    status = STATUS_FROZEN;
-    atomic_inc(frozen);
+  if (fabs(rho - iso) < freeze_bound * gradient_bound) {
+    const float3 g = sample_gradient(walkway, ux, uy, uz, nx, ny, nz, spacing);
+    const float gn = sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
+    if (fabs(rho - iso) < freeze_bound * gn) {
+      status = STATUS_FROZEN;
+      atomic_inc(frozen);
+    }
   }
   p.w = 0.0f;
   pos[gid] = p;
