@@ -246,10 +246,10 @@ PairResult measure_stage(const MemberProducts& S, const MemberProducts& T, const
     r.source_positions[v] = v < source_mesh.positions.size() ? source_mesh.positions[v]
                                                               : R.apply_inverse(m.source_in_T[v]);
   // PIPSA's index (the longest part: 11 ms of a CALB pair) on one core, the descriptors and
-  // then the residue searches on another, as TBB tasks: a lone pair's measure takes the time of
-  // its longest half, and the results do not depend on which core ran what.
+  // then the residues (their searches and descriptors, 7 ms) on another, as TBB tasks: a lone
+  // pair's measure takes the time of its longest half, and the results do not depend on which
+  // core ran what (the halves write different members of r).
   std::optional<PipsaSimilarity> pipsa;
-  std::optional<PairResidues> residues;
   tbb::parallel_invoke(
       [&] {
         if (S.potential && T.potential) pipsa = pipsa_of(S, T, R, r.lattice.spacing);
@@ -260,12 +260,11 @@ PairResult measure_stage(const MemberProducts& S, const MemberProducts& T, const
         r.local = local_descriptors(std::move(phi.first), std::move(phi.second), std::vector<float>(m.g));
         r.global = global_descriptors(r.mapped, r.local, r.unmapped);
         r.mapped.normals = vertex_normals(r.mapped);
-        if (o.residues) residues = nearest_pair_residues(r, S, T);
+        if (o.residues) residues_of(r, nearest_pair_residues(r, S, T), T);
       });
   r.global.RMSD = r.alignment.rmsd;
   if (r.global.has_attribute && pipsa)
     r.global.SI_pipsa = pipsa->SI, r.global.ED_pipsa = pipsa->ED, r.global.pipsa_points = double(pipsa->points);
-  if (residues) residues_of(r, *residues, T);
   r.times.t_meas = now_ms() - t0;
   if (include_member_times) {
     r.times.t_vol += S.t_vol + T.t_vol;
