@@ -23,8 +23,9 @@ struct MappingOptions {
                               // twice the steps of the one before (results do not depend on it)
   float iso = 0.5f;           // isovalue of the reach density
   // An upper bound of the reach density's values, all ≥ 0 (density_bound(); within float
-  // rounding, as ocl::MapGrid::reach_max says), when the caller knows one: the device then skips the gradient at start points it shows cannot be frozen
-  // (ocl::MapGrid::reach_max). Results do not depend on it; infinity: no bound.
+  // rounding, as ocl::MapGrid::reach_max says), when the caller knows one: the device then
+  // skips the gradient at start points the bound shows cannot be frozen. Results do not depend
+  // on it; infinity: no bound.
   float reach_max = std::numeric_limits<float>::infinity();
   // Throws InputError naming the option (--map-step, --map-freeze-step, --map-iterations, --iso;
   // check_every, which has none, as MappingOptions::check_every) for a value out of range.
