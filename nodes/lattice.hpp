@@ -12,6 +12,14 @@ namespace surfdiff {
 // Nodes at origin + spacing·(i, j, k), 0 ≤ i < nx etc.; linear index i + nx·(j + ny·k)
 // (x fastest). A cell is named by its lowest corner node. Lattices built by covering() have
 // their origin on the global grid spacing·ℤ³, so two lattices of one spacing share nodes.
+// floor(x) for 0 ≤ x < n, −1 below (and for NaN), n at or above: all a cell index of 0 … n − 1
+// needs once it is clamped or compared, by truncation, since std::floor has no instruction on
+// the x86-64 baseline (no SSE4.1) and the searches ask for several per point.
+inline int cell_floor(float x, int n) {
+  if (!(x >= 0.0f)) return -1;
+  return x < float(n) ? int(x) : n;
+}
+
 struct Lattice {
   Vec3 origin;
   float spacing = 1.0f;  // Δ, Å

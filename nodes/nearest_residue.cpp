@@ -11,6 +11,7 @@
 #include <tuple>
 
 #include "nodes/error.hpp"
+#include "nodes/lattice.hpp"
 
 namespace surfdiff {
 
@@ -57,12 +58,7 @@ struct AtomGrid {
     }
   }
   std::array<int, 3> clamp_cell(const Vec3& p) const {
-    // clamp(floor(x), 0, n − 1), by truncation where that is floor (x ≥ 0): std::floor has no
-    // instruction on the x86-64 baseline, and a search asks for two cells per point.
-    auto f = [&](float v, float l, int n) {
-      const float x = (v - l) / cell;
-      return !(x >= 0.0f) ? 0 : x < float(n) ? int(x) : n - 1;
-    };
+    auto f = [&](float v, float l, int n) { return std::clamp(cell_floor((v - l) / cell, n), 0, n - 1); };
     return {f(p.x, lo.x, nx), f(p.y, lo.y, ny), f(p.z, lo.z, nz)};
   }
   std::size_t index(const std::array<int, 3>& c) const { return std::size_t(c[0]) + std::size_t(nx) * (c[1] + std::size_t(ny) * c[2]); }

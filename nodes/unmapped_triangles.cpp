@@ -4,18 +4,6 @@
 
 namespace surfdiff {
 
-namespace {
-
-// floor(x) as far as a comparison with the cells 0 … n − 2 can tell: the same for 0 ≤ x < n,
-// −1 below (any value < 0 compares alike), n above. Cheaper than std::floor where the baseline
-// instruction set has no rounding instruction (x86-64 without SSE4.1).
-int cell_of(float x, int n) {
-  if (!(x >= 0.0f)) return -1;
-  return x < float(n) ? int(x) : n;
-}
-
-}  // namespace
-
 bool in_active_cell(const Vec3& p, const Lattice& l, const std::vector<std::uint8_t>& active,
                     float tolerance) {
   const Vec3 u = l.to_lattice(p);
@@ -23,8 +11,8 @@ bool in_active_cell(const Vec3& p, const Lattice& l, const std::vector<std::uint
   int lo[3], hi[3];
   const int n[3] = {l.nx, l.ny, l.nz};
   for (int a = 0; a < 3; ++a) {
-    lo[a] = cell_of(u[a] - tolerance, n[a]);
-    hi[a] = cell_of(u[a] + tolerance, n[a]);
+    lo[a] = cell_floor(u[a] - tolerance, n[a]);
+    hi[a] = cell_floor(u[a] + tolerance, n[a]);
     if (lo[a] < 0) lo[a] = 0;
     if (hi[a] > n[a] - 2) hi[a] = n[a] - 2;
     if (lo[a] > hi[a]) return false;  // outside the lattice
