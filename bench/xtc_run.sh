@@ -42,9 +42,21 @@ for i in range(len(rows)):
     j = max(0, i - 10)
     if t[i] > t[j]:
         rate_t.append(t[i]); rate.append((pairs[i] - pairs[j]) / (t[i] - t[j]))
-# RSS once the member cache has filled: over the run's last three quarters (the members are
-# computed ahead of the pairs that use them, in the first 100-130 s of a 400-470 s run here)
-filled = [r for r in rows if r[0] >= 0.25 * t[-1]]
+# RSS once the member cache has filled: from the first pair by which as many distinct members
+# have been used as the cache holds (summary.json's member_cache; a member is in the cache by
+# the time its first pair completes). Under the block issue order the last members of the first
+# source block enter late (about 190 s into a 310 s run here), so a fixed fraction of the run
+# would count the cache's own filling as growth.
+seen, filled_at = set(), None
+with open(out + "/run/journal.jsonl") as journal:
+    next(journal)  # the header
+    for n, line in enumerate(journal, 1):
+        p = json.loads(line)
+        seen.update((p["source"], p["target"]))
+        if len(seen) >= min(s["member_cache"], len(s["paths"])):
+            filled_at = n
+            break
+filled = [r for r in rows if filled_at is not None and r[1] >= filled_at] or rows[-1:]
 flat = [r[2] for r in filled]
 med = statistics.median(flat)
 spread = (min(flat) / med - 1, max(flat) / med - 1)
@@ -55,12 +67,13 @@ ax[0].set_title(f"101-frame XTC, all {s['pairs']['computed']} ordered pairs at 1
                 f"{s['pairs_per_s']:.1f} pairs/s")
 ax[1].plot(t, rss)
 ax[1].axhline(med, color="grey", lw=0.5)
+ax[1].axvline(filled[0][0], color="grey", lw=0.5, ls="--")
 ax[1].set_ylabel("RSS (MB)")
 ax[1].set_xlabel("time (s)")
 fig.tight_layout()
 fig.savefig(out + "/xtc_run.png", dpi=100)
 print(f"wall {s['wall_s']:.1f} s, {s['pairs_per_s']:.2f} pairs/s, peak RSS {s['peak_rss_mb']:.0f} MB; "
-      f"RSS over the last three quarters (t >= {filled[0][0]:.0f} s): median {med:.0f} MB, "
+      f"RSS once the member cache has filled (t >= {filled[0][0]:.0f} s, pair {filled_at}): median {med:.0f} MB, "
       f"{100*spread[0]:+.1f} % / {100*spread[1]:+.1f} %")
 print(f"plot: {out}/xtc_run.png")
 PY
