@@ -14,7 +14,8 @@
 #include "opencl/error.hpp"
 
 int main(int argc, char** argv) {
-  surfdiff::keep_freed_blocks_for_reuse();  // before any thread: freed lattices reused, not faulted in again
+  // Before any thread: freed lattices reused, not faulted in again, and the heap on huge pages.
+  if (surfdiff::keep_freed_blocks_for_reuse()) surfdiff::heap_on_huge_pages();
   CLI::App app{"surfdiff: compare the molecular surfaces of protein ensembles"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "surfdiff 0.1.0");
