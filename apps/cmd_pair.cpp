@@ -7,6 +7,7 @@
 
 #include "apps/commands.hpp"
 #include "apps/options.hpp"
+#include "graph/heap_reuse.hpp"
 #include "graph/pair_chain.hpp"
 #include "graph/pair_output.hpp"
 #include "nodes/error.hpp"
@@ -29,6 +30,7 @@ Structure pick_model(const std::string& path, int model, const StructureOptions&
 }
 
 int run_pair(Args& a) {
+  heap_on_huge_pages();  // one pair in a fresh process: its lattices' first touch on 2 MB pages
   const PairOptions o = a.options.resolve();
 
   const Structure s = pick_model(a.source, a.source_model, o.structure, "--source-model");

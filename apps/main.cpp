@@ -14,8 +14,7 @@
 #include "opencl/error.hpp"
 
 int main(int argc, char** argv) {
-  // Before any thread: freed lattices reused, not faulted in again, and the heap on huge pages.
-  if (surfdiff::keep_freed_blocks_for_reuse()) surfdiff::heap_on_huge_pages();
+  surfdiff::keep_freed_blocks_for_reuse();  // before any thread: freed lattices reused, not faulted in again
   CLI::App app{"surfdiff: compare the molecular surfaces of protein ensembles"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "surfdiff 0.1.0");

@@ -104,7 +104,7 @@ double growth_exponent(const std::vector<PairTableRow>& rows, const std::string&
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (keep_freed_blocks_for_reuse()) heap_on_huge_pages();  // as the surfdiff command does
+  keep_freed_blocks_for_reuse();  // as the surfdiff command does
   const Args a = parse(argc, argv);
   std::shared_ptr<ocl::Context> ctx = ocl::Context::create(a.device);
   const std::string tmp = scratch();
