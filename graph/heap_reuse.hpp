@@ -10,7 +10,7 @@
 // pair (`surfdiff pair`), a third of its wall time on a VM (docs/performance-round-two.md).
 // With the heap's first part on transparent huge pages, a fault maps 2 MB: 5.5-5.9k faults,
 // wall 0.51 -> 0.40 s (medians). An ensemble gains no speed from it (TIM 17x17 1.004x) and its
-// peak RSS grew by 40-80 MB on the XTC matrix, so only the pair command asks for it.
+// peak RSS grew by 40-100 MB on the XTC matrix, so only the pair command asks for it.
 //
 // Call keep_freed_blocks_for_reuse once at the start of main, before threads start, and
 // heap_on_huge_pages after it, before the heap has grown; a library embedding surfdiff leaves

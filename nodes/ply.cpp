@@ -23,8 +23,8 @@ const PlyProperty* PlyData::face_property(const std::string& name) const {
 
 namespace {
 
-// The binary body is built in memory and written at once: a stream write per value took 15 ms
-// for a CALB pair's mapped.ply (870k values), the buffer 2 ms.
+// The binary body is built in memory and written at once: a stream write per value took 14-16 ms
+// for a CALB pair's mapped.ply (870k values), the buffer and one write 4.7 ms.
 template <class T>
 void put(std::string& body, T v) {
   body.append(reinterpret_cast<const char*>(&v), sizeof(T));  // x86-64 and aarch64 are little endian
