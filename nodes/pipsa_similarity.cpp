@@ -4,6 +4,7 @@
 #include <climits>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <stdexcept>
 
 #include "nodes/descriptors.hpp"
@@ -96,10 +97,12 @@ Span chord(float bound, float yz, float cx, float inv_spacing) {
 // the exact test on the few nodes within rounding of either sphere's surface.
 class AtomMarks {
  public:
-  AtomMarks(const Lattice& L, const PipsaOptions& o, Vec3 centre, float radius, std::vector<std::uint8_t>& flags)
+  // With `blocked_only`, only kBlocked is decided (kReached may be set near the probe sphere).
+  AtomMarks(const Lattice& L, const PipsaOptions& o, Vec3 centre, float radius, std::vector<std::uint8_t>& flags,
+            bool blocked_only = false)
       : L_(L), o_(o), centre_(centre), radius_(radius), outer_(o.probe_radius + o.skin_thickness),
         reach_(radius + outer_), probe_(radius + o.probe_radius), inv_spacing_(1 / L.spacing), grid_(L),
-        flags_(flags) {}
+        flags_(flags), blocked_only_(blocked_only) {}
 
   // Row (j, k) of the atom's cube, whose columns are first..last; only the nodes of `runs` (runs
   // of the row, in order) are marked.
@@ -108,17 +111,19 @@ class AtomMarks {
     const float dy = grid_.y(j) - centre_.y, dz = grid_.z(k) - centre_.z;
     yz_ = dy * dy + dz * dz;
     const float cx = centre_.x * inv_spacing_ - float(grid_.i0);
-    const Span possible = chord(reach_.outside, yz_, cx, inv_spacing_).within(first, last);
-    if (possible.lo > possible.hi) return;
-    const Span reached = chord(reach_.inside, yz_, cx, inv_spacing_);
     const Span may_block = chord(probe_.outside, yz_, cx, inv_spacing_);
+    const Span possible = (blocked_only_ ? may_block : chord(reach_.outside, yz_, cx, inv_spacing_)).within(first, last);
+    if (possible.lo > possible.hi) return;
+    const Span reached = blocked_only_ ? Span{1, 0} : chord(reach_.inside, yz_, cx, inv_spacing_);
     const Span blocked = chord(probe_.inside, yz_, cx, inv_spacing_);
     for (const Span* run = runs; run != runs_end; ++run) {
       const Span part = possible.within(run->lo, run->hi);
       if (part.lo > part.hi) continue;
-      const Span part_reached = reached.within(part.lo, part.hi);
-      mark(part_reached, kReached);
-      test_outside(part, part_reached);
+      if (!blocked_only_) {
+        const Span part_reached = reached.within(part.lo, part.hi);
+        mark(part_reached, kReached);
+        test_outside(part, part_reached);
+      }
       const Span part_may_block = may_block.within(part.lo, part.hi);
       const Span part_blocked = blocked.within(part_may_block.lo, part_may_block.hi);
       mark(part_blocked, kBlocked);
@@ -161,6 +166,7 @@ class AtomMarks {
   const float inv_spacing_;
   const SkinGrid grid_;
   std::vector<std::uint8_t>& flags_;
+  const bool blocked_only_;
   int j_ = 0, k_ = 0;
   float yz_ = 0;
 };
@@ -197,17 +203,20 @@ struct RowRuns {
   static std::size_t row(int j, int k, const Lattice& L) { return std::size_t(j) + std::size_t(L.ny) * k; }
 };
 
-std::vector<std::uint8_t> skin_mask_on(const SkinAtoms& atoms, const Lattice& L, const PipsaOptions& o,
-                                       const RowRuns& runs) {
+// Every atom's marks on the runs of its cube: the cube of its outer sphere, or with
+// `blocked_only` that of its probe sphere (one node wider, against rounding; never wider than the
+// outer one, which bounds the nodes an atom's definition involves).
+void mark_atoms(const SkinAtoms& atoms, const Lattice& L, const PipsaOptions& o, const RowRuns& runs,
+                std::vector<std::uint8_t>& flags, bool blocked_only) {
   const float outer = o.probe_radius + o.skin_thickness;
-  std::vector<std::uint8_t> flags(L.voxels(), 0);
   for (std::size_t a = 0; a < atoms.centres.size(); ++a) {
     const Vec3 c = L.to_lattice(atoms.centres[a]);
-    const float reach = (atoms.radii[a] + outer) / L.spacing;
+    const float full = (atoms.radii[a] + outer) / L.spacing;
+    const float reach = blocked_only ? std::min(full, (atoms.radii[a] + o.probe_radius) / L.spacing + 1) : full;
     const int i0 = std::max(0, int(std::floor(c.x - reach))), i1 = std::min(L.nx - 1, int(std::ceil(c.x + reach)));
     const int j0 = std::max(0, int(std::floor(c.y - reach))), j1 = std::min(L.ny - 1, int(std::ceil(c.y + reach)));
     const int k0 = std::max(0, int(std::floor(c.z - reach))), k1 = std::min(L.nz - 1, int(std::ceil(c.z + reach)));
-    AtomMarks marks(L, o, atoms.centres[a], atoms.radii[a], flags);
+    AtomMarks marks(L, o, atoms.centres[a], atoms.radii[a], flags, blocked_only);
     for (int k = k0; k <= k1; ++k)
       for (int j = j0; j <= j1; ++j) {
         const Span* first = runs.begin(j, k, L);
@@ -217,9 +226,87 @@ std::vector<std::uint8_t> skin_mask_on(const SkinAtoms& atoms, const Lattice& L,
         if (first != last) marks.row(j, k, i0, i1, first, last);
       }
   }
-  for (std::uint8_t& f : flags) f = f == kReached;
-  return flags;
 }
+
+// The atoms binned in cubic cells whose side is the widest outer sphere's radius (with room for
+// rounding), so that every atom that can reach a point lies in the 27 cells around it.
+class AtomCells {
+ public:
+  AtomCells(const SkinAtoms& atoms, const PipsaOptions& o) : atoms_(atoms), outer_(o.probe_radius + o.skin_thickness) {
+    const float inf = std::numeric_limits<float>::infinity();
+    lo_ = Vec3(inf, inf, inf);
+    Vec3 hi(-inf, -inf, -inf);
+    float r_max = 0;
+    for (std::size_t a = 0; a < atoms.centres.size(); ++a) {
+      const Vec3& c = atoms.centres[a];
+      lo_ = Vec3(std::min(lo_.x, c.x), std::min(lo_.y, c.y), std::min(lo_.z, c.z));
+      hi = Vec3(std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z));
+      r_max = std::max(r_max, atoms.radii[a]);
+      inside_.push_back(SquaredBounds(atoms.radii[a] + outer_).inside);
+      outside_.push_back(SquaredBounds(atoms.radii[a] + outer_).outside);
+    }
+    side_ = (r_max + outer_) * 1.01f + 1e-3f;
+    for (int d = 0; d < 3; ++d) n_[d] = atoms.centres.empty() ? 0 : 1 + int((axis(hi, d) - axis(lo_, d)) / side_);
+    std::vector<std::size_t> cell(atoms.centres.size());
+    start_.assign(std::size_t(n_[0]) * n_[1] * n_[2] + 1, 0);
+    for (std::size_t a = 0; a < cell.size(); ++a) {
+      const Vec3& c = atoms.centres[a];
+      cell[a] = index(int((c.x - lo_.x) / side_), int((c.y - lo_.y) / side_), int((c.z - lo_.z) / side_));
+      ++start_[cell[a] + 1];
+    }
+    std::partial_sum(start_.begin(), start_.end(), start_.begin());
+    atom_.resize(cell.size());
+    std::vector<std::size_t> next(start_.begin(), start_.end() - 1);
+    for (std::size_t a = 0; a < cell.size(); ++a) atom_[next[cell[a]]++] = int(a);
+  }
+
+  // Whether some atom's outer sphere holds node x (|x − c| − r ≤ outer, the exact expression
+  // deciding within rounding of the sphere); `guess` is tried first and set to the atom found.
+  bool reaches(const Vec3& x, int& guess, int& guess2) const {
+    if (guess >= 0 && reached_by(x, guess)) return guess2 = guess, true;
+    if (guess2 >= 0 && reached_by(x, guess2)) return guess = guess2, true;
+    int lo[3], hi[3], own[3];
+    for (int d = 0; d < 3; ++d) {
+      const float u = (axis(x, d) - axis(lo_, d)) / side_;
+      if (!(u > -2 && u < float(n_[d]) + 1)) return false;  // more than a cell beyond every atom (or NaN)
+      own[d] = int(std::floor(u));
+      lo[d] = std::max(0, own[d] - 1), hi[d] = std::min(n_[d] - 1, own[d] + 1);
+      if (lo[d] > hi[d]) return false;  // no cell within reach on this axis
+    }
+    bool inside = true;
+    for (int d = 0; d < 3; ++d) inside = inside && own[d] >= 0 && own[d] < n_[d];
+    const std::size_t first = inside ? index(own[0], own[1], own[2]) : start_.size();
+    if (inside)
+      for (std::size_t n = start_[first]; n < start_[first + 1]; ++n)
+        if (reached_by(x, atom_[n])) return guess = guess2 = atom_[n], true;
+    for (int k = lo[2]; k <= hi[2]; ++k)
+      for (int j = lo[1]; j <= hi[1]; ++j)
+        for (std::size_t c = index(lo[0], j, k), e = index(hi[0], j, k); c <= e; ++c)
+          for (std::size_t n = start_[c]; c != first && n < start_[c + 1]; ++n)
+            if (reached_by(x, atom_[n])) return guess = guess2 = atom_[n], true;
+    return false;
+  }
+
+ private:
+  bool reached_by(const Vec3& x, int a) const {
+    const Vec3& c = atoms_.centres[a];
+    const float dx = x.x - c.x, dy = x.y - c.y, dz = x.z - c.z;
+    const float q = dx * dx + (dy * dy + dz * dz);
+    if (q > outside_[a]) return false;
+    return q < inside_[a] || norm(x - c) - atoms_.radii[a] <= outer_;
+  }
+  static float axis(const Vec3& v, int d) { return d == 0 ? v.x : d == 1 ? v.y : v.z; }
+  std::size_t index(int i, int j, int k) const { return std::size_t(i) + std::size_t(n_[0]) * (j + std::size_t(n_[1]) * k); }
+
+  const SkinAtoms& atoms_;
+  const float outer_;
+  Vec3 lo_;
+  float side_ = 1;
+  int n_[3] = {0, 0, 0};
+  std::vector<float> inside_, outside_;  // per atom: SquaredBounds of its outer sphere
+  std::vector<std::size_t> start_;       // per cell, and one past the last: into atom_
+  std::vector<int> atom_;
+};
 
 }  // namespace
 
@@ -228,15 +315,37 @@ std::vector<std::uint8_t> skin_mask_on(const SkinAtoms& atoms, const Lattice& L,
 // row (AtomMarks); only nodes within rounding of a sphere's surface evaluate |x − c| − r, the
 // same float expression as a node-by-node minimum, so the mask is the same bit for bit.
 std::vector<std::uint8_t> skin_mask(const SkinAtoms& atoms, const Lattice& L, const PipsaOptions& o) {
-  return skin_mask_on(atoms, L, o, RowRuns(L, nullptr));
+  std::vector<std::uint8_t> flags(L.voxels(), 0);
+  mark_atoms(atoms, L, o, RowRuns(L, nullptr), flags, false);
+  for (std::uint8_t& f : flags) f = f == kReached;
+  return flags;
 }
 
-// Each node's flags depend only on the atoms whose cubes hold it, so marking the runs of
-// `within` alone gives those nodes the flags (and the mask) of the whole lattice.
+// Each node's flags depend only on the atoms whose cubes hold it, so deciding the runs of
+// `within` alone gives those nodes the mask of the whole lattice. There the atoms mark only their
+// probe spheres (a third of the rows of their outer cubes); a node left unblocked then asks the
+// atoms about it for one whose outer sphere holds it, trying first the one that held the node
+// before it in its row or in its column: for the 50k nodes of the target's skin of a CALB pair
+// at 1 Å, 4.0 ms against 9.6 ms for marking the outer spheres too (6.6 against
+// 16.5 ms at 0.75 Å). Each (node, atom) decision is the same test either way.
 std::vector<std::uint8_t> skin_mask(const SkinAtoms& atoms, const Lattice& L, const PipsaOptions& o,
                                     const std::vector<std::uint8_t>& within) {
   if (within.size() != L.voxels()) throw std::invalid_argument("skin_mask: `within` is not one value per node");
-  return skin_mask_on(atoms, L, o, RowRuns(L, &within));
+  const RowRuns runs(L, &within);
+  std::vector<std::uint8_t> flags(L.voxels(), 0);
+  mark_atoms(atoms, L, o, runs, flags, true);
+  const AtomCells cells(atoms, o);
+  const SkinGrid grid(L);
+  int guess = -1;
+  std::vector<int> column(L.nx, -1);
+  for (int k = 0; k < L.nz; ++k)
+    for (int j = 0; j < L.ny; ++j)
+      for (const Span* run = runs.begin(j, k, L); run != runs.end(j, k, L); ++run) {
+        std::uint8_t* row = flags.data() + L.index(0, j, k);
+        for (int i = run->lo; i <= run->hi; ++i)
+          row[i] = !(row[i] & kBlocked) && cells.reaches(grid.node(i, j, k), guess, column[i]);
+      }
+  return flags;
 }
 
 MoleculeSkin molecule_skin(const Structure& s, float spacing, const PipsaOptions& o) {

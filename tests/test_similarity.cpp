@@ -178,6 +178,31 @@ TEST(Similarity, SkinMaskEqualsTheNodeByNodeMinimumOnCalb) {
     }
 }
 
+// Within the target's skin, a source that covers a corner of it: most of the skin's nodes lie
+// beyond the source's atoms on some axis (none reaches them), a few in its shell.
+TEST(Similarity, SkinMaskWithinTheTargetsSkinHoldsForAFragment) {
+  const Structure calb = read_structures(test::data("calb/1tca.pdb")).at(0);
+  const SkinAtoms still = skin_atoms(calb, RigidTransform::identity());
+  SkinAtoms corner;
+  const Vec3 lo = still.centres.front();
+  for (std::size_t a = 0; a < still.centres.size(); ++a)
+    if (norm(still.centres[a] - lo) < 12.0f) corner.centres.push_back(still.centres[a]), corner.radii.push_back(still.radii[a]);
+  ASSERT_GT(corner.centres.size(), 20u);
+  for (const float spacing : {1.0f, 0.6f}) {
+    const Lattice L = skin_lattice(still, spacing, {});
+    const std::vector<std::uint8_t> target = skin_mask(still, L, {}), plain = skin_mask_by_minimum(corner, L, {});
+    const std::vector<std::uint8_t> within = skin_mask(corner, L, {}, target);
+    std::size_t wrong = 0, both = 0, target_nodes = 0;
+    for (std::size_t n = 0; n < plain.size(); ++n) {
+      wrong += within[n] != (target[n] ? plain[n] : 0);
+      both += within[n], target_nodes += target[n];
+    }
+    EXPECT_EQ(wrong, 0u) << "spacing " << spacing;
+    EXPECT_GT(both, 100u);
+    EXPECT_LT(both, target_nodes / 4);
+  }
+}
+
 TEST(Similarity, LysozymeProtonationIsNearOneButBelowAndSymmetric) {
   const std::string ash = test::data("pqr_electrostatics/2LZT-ASH66.pqr");
   const std::string asp = test::data("pqr_electrostatics/2LZT-ASP66.pqr");
