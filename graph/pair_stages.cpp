@@ -182,23 +182,31 @@ std::pair<std::vector<float>, std::vector<float>> sample_potentials_pair(PairRes
 // Each point goes to the residue of the nearest atom the surface was built from (a rebuilt side
 // chain's own residue); the PDB written is the input's. The source's first vertices are its own
 // mesh's, whose residues the member keeps (MemberProducts::surface_residues). The searches need
-// only the positions, so they run beside PIPSA's index; residues_of() then gathers them.
+// only the positions, so they run beside PIPSA's index and the descriptors; residues_of() then
+// gathers them.
 struct PairResidues {
   ResidueAssignment target, source;
 };
 
-PairResidues nearest_pair_residues(const PairResult& r, const MemberProducts& S, const MemberProducts& T) {
-  PairResidues a;
-  a.target = nearest_residues(T.surface_structure, r.mapped.positions);
-  a.source = S.surface_residues ? nearest_residues(S.surface_structure, r.source_positions, *S.surface_residues)
-                                : nearest_residues(S.surface_structure, r.source_positions);
-  return a;
+ResidueAssignment nearest_source_residues(const PairResult& r, const MemberProducts& S) {
+  return S.surface_residues ? nearest_residues(S.surface_structure, r.source_positions, *S.surface_residues)
+                            : nearest_residues(S.surface_structure, r.source_positions);
+}
+
+// The residues of points[first, last) on T, each point's nearest atom being its own (the search
+// only starts from the previous point's), so that the parts of one list can be searched at once.
+ResidueAssignment nearest_target_residues(const PairResult& r, const MemberProducts& T, std::size_t first,
+                                          std::size_t last) {
+  const auto& p = r.mapped.positions;
+  return nearest_residues(T.surface_structure, std::vector<Vec3>(p.begin() + first, p.begin() + last));
 }
 
 void residues_of(PairResult& r, const PairResidues& a, const MemberProducts& T) {
-  r.target_residues = residue_descriptors(a.target, r.mapped, r.unmapped, r.local);
-  const Mesh source{r.source_positions, {}, r.mapped.triangles};
-  r.source_residues = residue_descriptors(a.source, source, r.unmapped, r.local);
+  tbb::parallel_invoke([&] { r.target_residues = residue_descriptors(a.target, r.mapped, r.unmapped, r.local); },
+                       [&] {
+                         const Mesh source{r.source_positions, {}, r.mapped.triangles};
+                         r.source_residues = residue_descriptors(a.source, source, r.unmapped, r.local);
+                       });
   r.target_structure = T.structure;
 }
 
@@ -208,6 +216,15 @@ PipsaSimilarity pipsa_of(const MemberProducts& S, const MemberProducts& T, const
   const bool kept = T.pipsa_skin && T.pipsa_skin->lattice.spacing == spacing;
   return kept ? pipsa_similarity(S.surface_structure, *S.potential, *T.pipsa_skin, *T.potential, R)
               : pipsa_similarity(S.surface_structure, *S.potential, T.surface_structure, *T.potential, R, spacing);
+}
+
+// Each mapped vertex's place on the source, in the source's frame: its own mesh's vertices,
+// then the vertices refinement added (moved back from T's frame).
+std::vector<Vec3> source_positions(const Mesh& source_mesh, const PairMapping& m, const RigidTransform& R) {
+  std::vector<Vec3> p(m.mapped.positions.size());
+  for (std::size_t v = 0; v < p.size(); ++v)
+    p[v] = v < source_mesh.positions.size() ? source_mesh.positions[v] : R.apply_inverse(m.source_in_T[v]);
+  return p;
 }
 
 // The run's counters and the stages' times, as PairResult keeps them.
@@ -241,18 +258,29 @@ PairResult measure_stage(const MemberProducts& S, const MemberProducts& T, const
   const Mesh& source_mesh = S.surface.mesh;
   r.mapped = m.mapped;
   r.converged = m.converged;
-  r.source_positions.resize(r.mapped.positions.size());
-  for (std::size_t v = 0; v < r.source_positions.size(); ++v)
-    r.source_positions[v] = v < source_mesh.positions.size() ? source_mesh.positions[v]
-                                                              : R.apply_inverse(m.source_in_T[v]);
-  // PIPSA's index (the longest part: 11 ms of a CALB pair) on one core, the descriptors and
-  // then the residues (their searches and descriptors, 7 ms) on another, as TBB tasks: a lone
-  // pair's measure takes the time of its longest half, and the results do not depend on which
-  // core ran what (the halves write different members of r).
+  r.source_positions = source_positions(source_mesh, m, R);
+  // Five TBB tasks, so that a lone pair's measure spreads over the cores: PIPSA's index (7 ms of
+  // a CALB pair at 1 Å), the residue searches on each half of the target's points (2 ms each)
+  // and on the source's (0.5 ms: most of its points are its mesh's, whose residues the member
+  // keeps), the descriptors (5 ms); then the residues' descriptors, target and source at once. The
+  // results do not depend on which core ran what: each task writes its own members of r (the
+  // searches read only positions, where the descriptors write r.mapped.normals).
   std::optional<PipsaSimilarity> pipsa;
+  PairResidues residues;
+  ResidueAssignment target_rest;
+  const std::size_t half = r.mapped.positions.size() / 2;
   tbb::parallel_invoke(
       [&] {
         if (S.potential && T.potential) pipsa = pipsa_of(S, T, R, r.lattice.spacing);
+      },
+      [&] {
+        if (o.residues) residues.target = nearest_target_residues(r, T, 0, half);
+      },
+      [&] {
+        if (o.residues) target_rest = nearest_target_residues(r, T, half, r.mapped.positions.size());
+      },
+      [&] {
+        if (o.residues) residues.source = nearest_source_residues(r, S);
       },
       [&] {
         r.unmapped = unmapped_triangles(r.mapped, r.lattice, g.active_T, o.unmapped);
@@ -260,8 +288,12 @@ PairResult measure_stage(const MemberProducts& S, const MemberProducts& T, const
         r.local = local_descriptors(std::move(phi.first), std::move(phi.second), std::vector<float>(m.g));
         r.global = global_descriptors(r.mapped, r.local, r.unmapped);
         r.mapped.normals = vertex_normals(r.mapped);
-        if (o.residues) residues_of(r, nearest_pair_residues(r, S, T), T);
       });
+  if (o.residues) {
+    auto& point_residue = residues.target.point_residue;
+    point_residue.insert(point_residue.end(), target_rest.point_residue.begin(), target_rest.point_residue.end());
+    residues_of(r, residues, T);
+  }
   r.global.RMSD = r.alignment.rmsd;
   if (r.global.has_attribute && pipsa)
     r.global.SI_pipsa = pipsa->SI, r.global.ED_pipsa = pipsa->ED, r.global.pipsa_points = double(pipsa->points);
