@@ -1,6 +1,7 @@
 #include "graph/member_chain.hpp"
 
 #include "graph/clock.hpp"
+#include "graph/residue_search.hpp"
 #include "nodes/error.hpp"
 #include "nodes/marching_tetrahedra.hpp"
 #include "nodes/opendx.hpp"
@@ -56,7 +57,7 @@ void assign_surface_residues(MemberDraft& d) {
   MemberProducts& m = d.m;
   if (d.residues)
     m.surface_residues = std::make_shared<const ResidueAssignment>(
-        nearest_residues(m.surface_structure, m.surface.mesh.positions));
+        nearest_residues_in_parts(m.surface_structure, m.surface.mesh.positions));
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <tbb/parallel_invoke.h>
 
 #include "graph/clock.hpp"
+#include "graph/residue_search.hpp"
 #include "nodes/error.hpp"
 #include "nodes/pair_lattice.hpp"
 #include "nodes/pipsa_similarity.hpp"
@@ -193,14 +194,6 @@ ResidueAssignment nearest_source_residues(const PairResult& r, const MemberProdu
                             : nearest_residues(S.surface_structure, r.source_positions);
 }
 
-// The residues of points[first, last) on T, each point's nearest atom being its own (the search
-// only starts from the previous point's), so that the parts of one list can be searched at once.
-ResidueAssignment nearest_target_residues(const PairResult& r, const MemberProducts& T, std::size_t first,
-                                          std::size_t last) {
-  const auto& p = r.mapped.positions;
-  return nearest_residues(T.surface_structure, std::vector<Vec3>(p.begin() + first, p.begin() + last));
-}
-
 void residues_of(PairResult& r, const PairResidues& a, const MemberProducts& T) {
   tbb::parallel_invoke([&] { r.target_residues = residue_descriptors(a.target, r.mapped, r.unmapped, r.local); },
                        [&] {
@@ -259,25 +252,20 @@ PairResult measure_stage(const MemberProducts& S, const MemberProducts& T, const
   r.mapped = m.mapped;
   r.converged = m.converged;
   r.source_positions = source_positions(source_mesh, m, R);
-  // Five TBB tasks, so that a lone pair's measure spreads over the cores: PIPSA's index (7 ms of
-  // a CALB pair at 1 Å), the residue searches on each half of the target's points (2 ms each)
-  // and on the source's (0.5 ms: most of its points are its mesh's, whose residues the member
-  // keeps), the descriptors (5 ms); then the residues' descriptors, target and source at once. The
-  // results do not depend on which core ran what: each task writes its own members of r (the
-  // searches read only positions, where the descriptors write r.mapped.normals).
+  // Four TBB tasks, so that a lone pair's measure spreads over the cores: PIPSA's index (7 ms of
+  // a CALB pair at 1 Å), the residue search on the target's points (4.4 ms, in two halves that
+  // run at once) and on the source's (0.5 ms: most of its points are its mesh's, whose residues
+  // the member keeps), the descriptors (5 ms); then the residues' descriptors, target and source
+  // at once. The results do not depend on which core ran what: each task writes its own members
+  // of r (the searches read only positions, where the descriptors write r.mapped.normals).
   std::optional<PipsaSimilarity> pipsa;
   PairResidues residues;
-  ResidueAssignment target_rest;
-  const std::size_t half = r.mapped.positions.size() / 2;
   tbb::parallel_invoke(
       [&] {
         if (S.potential && T.potential) pipsa = pipsa_of(S, T, R, r.lattice.spacing);
       },
       [&] {
-        if (o.residues) residues.target = nearest_target_residues(r, T, 0, half);
-      },
-      [&] {
-        if (o.residues) target_rest = nearest_target_residues(r, T, half, r.mapped.positions.size());
+        if (o.residues) residues.target = nearest_residues_in_parts(T.surface_structure, r.mapped.positions);
       },
       [&] {
         if (o.residues) residues.source = nearest_source_residues(r, S);
@@ -289,11 +277,7 @@ PairResult measure_stage(const MemberProducts& S, const MemberProducts& T, const
         r.global = global_descriptors(r.mapped, r.local, r.unmapped);
         r.mapped.normals = vertex_normals(r.mapped);
       });
-  if (o.residues) {
-    auto& point_residue = residues.target.point_residue;
-    point_residue.insert(point_residue.end(), target_rest.point_residue.begin(), target_rest.point_residue.end());
-    residues_of(r, residues, T);
-  }
+  if (o.residues) residues_of(r, residues, T);
   r.global.RMSD = r.alignment.rmsd;
   if (r.global.has_attribute && pipsa)
     r.global.SI_pipsa = pipsa->SI, r.global.ED_pipsa = pipsa->ED, r.global.pipsa_points = double(pipsa->points);
