@@ -1,7 +1,7 @@
 #include "graph/member_chain.hpp"
 
 #include "graph/clock.hpp"
-#include "graph/residue_search.hpp"
+#include "graph/point_parts.hpp"
 #include "nodes/error.hpp"
 #include "nodes/marching_tetrahedra.hpp"
 #include "nodes/opendx.hpp"

@@ -7,7 +7,7 @@
 #include <tbb/parallel_invoke.h>
 
 #include "graph/clock.hpp"
-#include "graph/residue_search.hpp"
+#include "graph/point_parts.hpp"
 #include "nodes/error.hpp"
 #include "nodes/pair_lattice.hpp"
 #include "nodes/pipsa_similarity.hpp"
@@ -167,10 +167,10 @@ std::pair<std::vector<float>, std::vector<float>> sample_potentials_pair(PairRes
   std::vector<float> phi_S, phi_T;
   if (S.potential && T.potential) {
     const float offset = o.potential.offset;
-    phi_S = sample_all(*S.potential, offset_along_normals(r.source_positions, S.density.field, offset),
-                       S.structure.path);
-    phi_T = sample_all(*T.potential, offset_along_normals(r.mapped.positions, T.density.field, offset),
-                       T.structure.path);
+    phi_S = sample_all(AttributeInParts(*S.potential),
+                       offset_along_normals(r.source_positions, S.density.field, offset), S.structure.path);
+    phi_T = sample_all(AttributeInParts(*T.potential),
+                       offset_along_normals(r.mapped.positions, T.density.field, offset), T.structure.path);
     r.outliers = potential_outliers(phi_S, phi_T, o.potential.outlier_bound);
     if (r.outliers.count() > 0) r.worst_atom = worst_atom_text(r, S, T, offset);
   } else if ((S.potential || T.potential) && o.potential.kind != PotentialOptions::Kind::Auto) {
@@ -204,11 +204,13 @@ void residues_of(PairResult& r, const PairResidues& a, const MemberProducts& T) 
 }
 
 // SI_pipsa and ED_pipsa on the skins of the atoms the potentials were computed for (pdb2pqr's,
-// with --potential apbs); the target's skin as its member kept it when of this spacing.
+// with --potential apbs); the target's skin as its member kept it when of this spacing. The
+// potentials are sampled in parts at once (AttributeInParts), as are the vertices' below.
 PipsaSimilarity pipsa_of(const MemberProducts& S, const MemberProducts& T, const RigidTransform& R, float spacing) {
   const bool kept = T.pipsa_skin && T.pipsa_skin->lattice.spacing == spacing;
-  return kept ? pipsa_similarity(S.surface_structure, *S.potential, *T.pipsa_skin, *T.potential, R)
-              : pipsa_similarity(S.surface_structure, *S.potential, T.surface_structure, *T.potential, R, spacing);
+  const AttributeInParts phi_S(*S.potential), phi_T(*T.potential);
+  return kept ? pipsa_similarity(S.surface_structure, phi_S, *T.pipsa_skin, phi_T, R)
+              : pipsa_similarity(S.surface_structure, phi_S, T.surface_structure, phi_T, R, spacing);
 }
 
 // Each mapped vertex's place on the source, in the source's frame: its own mesh's vertices,
