@@ -39,7 +39,9 @@ int run_pair(Args& a) {
   auto ctx = opencl_context(a.options.surface.device);
   ctx->warm_programs();
   const double t_setup = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_setup0).count();
-  const MemberProducts ms = prepare_member(s, o, o.potential.dx_source, ctx.get());
+  PairOptions source_options = o;
+  source_options.pipsa_skin = false;  // only the target's skin takes part
+  const MemberProducts ms = prepare_member(s, source_options, o.potential.dx_source, ctx.get());
   PairOptions target_options = o;
   target_options.residues = false;  // a target's own vertices get no residues (its mapped ones do)
   const MemberProducts mt = prepare_member(t, target_options, o.potential.dx_target, ctx.get());

@@ -59,6 +59,9 @@ struct PairOptions {
   PotentialOptions potential;
   bool align = true;  // false: use the structures as they are (pre-aligned frames, synthetic shapes)
   bool residues = true;  // fill PairResult's residue descriptors (an output choice, not a parameter)
+  // A member keeps its PIPSA skin (MemberProducts::pipsa_skin) for the pairs it is the target of;
+  // the pair command's source is no pair's target (an economy, not a parameter).
+  bool pipsa_skin = true;
   void validate() const;  // every step's options; InputError naming the option
 };
 
