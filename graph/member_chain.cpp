@@ -64,7 +64,8 @@ void assign_surface_residues(MemberDraft& d) {
 
 void attach_pipsa_skin(MemberProducts& m, const PairOptions& o) {
   m.pipsa_skin.reset();
-  if (m.potential && o.pipsa_skin) m.pipsa_skin = std::make_shared<const MoleculeSkin>(molecule_skin(m.surface_structure, o.density.spacing));
+  if (m.potential && o.pipsa_skin)
+    m.pipsa_skin = std::make_shared<const MoleculeSkin>(molecule_skin(m.surface_structure, o.density.spacing));
 }
 
 void member_input(MemberDraft& d, const Structure& s, const PairOptions& o, const std::string& dx_path) {

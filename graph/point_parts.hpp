@@ -18,8 +18,9 @@ ResidueAssignment nearest_residues_in_parts(const Structure& s, const std::vecto
                                             std::size_t parts = 2);
 
 // An attribute that samples `inner` in parts of at least `min_points` points, up to `parts` of
-// them: what nodes' functions are given where they sample a potential (a Coulomb sum costs
-// 0.6 µs a point on CALB, and PIPSA's index samples both members at 40k nodes).
+// them: what nodes' functions are given where they sample a potential (the Coulomb sum over
+// lysozyme's 1961 charges takes 0.65 µs a point, and PIPSA's index samples both members at
+// some 40k nodes).
 class AttributeInParts final : public ScalarAttribute {
  public:
   explicit AttributeInParts(const ScalarAttribute& inner, std::size_t parts = 4, std::size_t min_points = 4096)
