@@ -261,7 +261,9 @@ class AtomCells {
   }
 
   // Whether some atom's outer sphere holds node x (|x − c| − r ≤ outer, the exact expression
-  // deciding within rounding of the sphere); `guess` is tried first and set to the atom found.
+  // deciding within rounding of the sphere). The atoms `guess` and `guess2` (the last found in
+  // x's row and in its column) are tried first, then x's own cell, then the other 26; both
+  // guesses are set to the atom found.
   bool reaches(const Vec3& x, int& guess, int& guess2) const {
     if (guess >= 0 && reached_by(x, guess)) return guess2 = guess, true;
     if (guess2 >= 0 && reached_by(x, guess2)) return guess = guess2, true;
