@@ -21,17 +21,29 @@ SkinAtoms skin_atoms(const Structure& s, const RigidTransform& to_frame) {
   return a;
 }
 
-Lattice skin_lattice(const SkinAtoms& atoms, float spacing, const PipsaOptions& o) {
-  const float inf = std::numeric_limits<float>::infinity();
-  Vec3 lo(inf, inf, inf), hi(-inf, -inf, -inf);
+namespace {
+
+// The box of the atoms' centres and their largest radius (an empty box, lo > hi, without atoms).
+struct AtomBox {
+  Vec3 lo, hi;
   float r_max = 0;
-  for (std::size_t i = 0; i < atoms.centres.size(); ++i) {
-    const Vec3& c = atoms.centres[i];
-    lo = Vec3(std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z));
-    hi = Vec3(std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z));
-    r_max = std::max(r_max, atoms.radii[i]);
+  explicit AtomBox(const SkinAtoms& atoms) {
+    const float inf = std::numeric_limits<float>::infinity();
+    lo = Vec3(inf, inf, inf), hi = Vec3(-inf, -inf, -inf);
+    for (std::size_t i = 0; i < atoms.centres.size(); ++i) {
+      const Vec3& c = atoms.centres[i];
+      lo = Vec3(std::min(lo.x, c.x), std::min(lo.y, c.y), std::min(lo.z, c.z));
+      hi = Vec3(std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z));
+      r_max = std::max(r_max, atoms.radii[i]);
+    }
   }
-  return Lattice::covering(lo, hi, spacing, r_max + o.probe_radius + o.skin_thickness + spacing);
+};
+
+}  // namespace
+
+Lattice skin_lattice(const SkinAtoms& atoms, float spacing, const PipsaOptions& o) {
+  const AtomBox box(atoms);
+  return Lattice::covering(box.lo, box.hi, spacing, box.r_max + o.probe_radius + o.skin_thickness + spacing);
 }
 
 namespace {
@@ -233,20 +245,14 @@ void mark_atoms(const SkinAtoms& atoms, const Lattice& L, const PipsaOptions& o,
 class AtomCells {
  public:
   AtomCells(const SkinAtoms& atoms, const PipsaOptions& o) : atoms_(atoms), outer_(o.probe_radius + o.skin_thickness) {
-    const float inf = std::numeric_limits<float>::infinity();
-    lo_ = Vec3(inf, inf, inf);
-    Vec3 hi(-inf, -inf, -inf);
-    float r_max = 0;
-    for (std::size_t a = 0; a < atoms.centres.size(); ++a) {
-      const Vec3& c = atoms.centres[a];
-      lo_ = Vec3(std::min(lo_.x, c.x), std::min(lo_.y, c.y), std::min(lo_.z, c.z));
-      hi = Vec3(std::max(hi.x, c.x), std::max(hi.y, c.y), std::max(hi.z, c.z));
-      r_max = std::max(r_max, atoms.radii[a]);
-      inside_.push_back(SquaredBounds(atoms.radii[a] + outer_).inside);
-      outside_.push_back(SquaredBounds(atoms.radii[a] + outer_).outside);
+    const AtomBox box(atoms);
+    lo_ = box.lo;
+    for (const float r : atoms.radii) {
+      const SquaredBounds b(r + outer_);
+      inside_.push_back(b.inside), outside_.push_back(b.outside);
     }
-    side_ = (r_max + outer_) * 1.01f + 1e-3f;
-    for (int d = 0; d < 3; ++d) n_[d] = atoms.centres.empty() ? 0 : 1 + int((axis(hi, d) - axis(lo_, d)) / side_);
+    side_ = (box.r_max + outer_) * 1.01f + 1e-3f;
+    for (int d = 0; d < 3; ++d) n_[d] = atoms.centres.empty() ? 0 : 1 + int((axis(box.hi, d) - axis(lo_, d)) / side_);
     std::vector<std::size_t> cell(atoms.centres.size());
     start_.assign(std::size_t(n_[0]) * n_[1] * n_[2] + 1, 0);
     for (std::size_t a = 0; a < cell.size(); ++a) {
