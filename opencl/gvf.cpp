@@ -54,6 +54,8 @@ public:
 
 private:
   Buffer planes() const;
+  // The step from which each block of 16 nodes may be non-zero (gvf_wake in kernels/gvf.cl).
+  Buffer wake() const;
   Buffer padded_upload(const void* data, std::size_t element) const;
   void zero_bytes(const Buffer& b, std::size_t offset, std::size_t bytes) const;
   void read(const Buffer& b, void* data, std::size_t bytes) const {
@@ -70,6 +72,33 @@ private:
   Buffer v_, flags_;
 };
 
+Buffer GvfCommands::wake() const {
+  const int nx = grid_.nx, ny = grid_.ny, nz = grid_.nz;
+  const int pitch = (nx + 15) / 16 * 16;
+  Buffer d = ctx_.buffer(std::size_t(pitch) * ny * nz);
+  const std::size_t l3[3] = {16, 4, 1};
+  Kernel x = ctx_.kernel("gvf.cl", "gvf_distance_x");
+  x.args(flags_, d, nx, ny, nz, cl_int(pitch));
+  const std::size_t rows[3] = {std::size_t(ny), std::size_t(nz), 1};
+  ctx_.launch3d(x, rows, l3);
+  Kernel y = ctx_.kernel("gvf.cl", "gvf_distance_y");
+  y.args(d, ny, nz, cl_int(pitch));
+  const std::size_t xz[3] = {std::size_t(pitch / 16), std::size_t(nz), 1};
+  ctx_.launch3d(y, xz, l3);
+  Buffer distance = ctx_.buffer(launched_);
+  zero_bytes(distance, nodes_, launched_ - nodes_);
+  Kernel z = ctx_.kernel("gvf.cl", "gvf_distance_z");
+  z.args(d, distance, nx, ny, nz, cl_int(pitch));
+  const std::size_t xy[3] = {std::size_t(pitch / 16), std::size_t(ny), 1};
+  ctx_.launch3d(z, xy, l3);
+  const std::size_t blocks = launched_ / kNodesPerItem;
+  Buffer w = ctx_.buffer(blocks);
+  Kernel reduce = ctx_.kernel("gvf.cl", "gvf_wake");
+  reduce.args(distance, w, cl_uint(blocks));
+  ctx_.launch(reduce, blocks, 64);
+  return w;  // the queue keeps d and distance until the last kernel has run
+}
+
 Buffer GvfCommands::planes() const {
   Buffer b = ctx_.buffer(3 * stride_ * sizeof(float));
   for (std::size_t q = 0; q < 3; ++q) {
@@ -80,6 +109,7 @@ Buffer GvfCommands::planes() const {
 }
 
 void GvfCommands::zero_bytes(const Buffer& b, std::size_t offset, std::size_t bytes) const {
+  if (bytes == 0) return;
   const cl_uchar zero = 0;
   check(clEnqueueFillBuffer(ctx_.queue(), b.get(), &zero, 1, offset, bytes, 0, nullptr, nullptr),
         "clEnqueueFillBuffer");
@@ -100,7 +130,7 @@ Buffer GvfCommands::padded_upload(const void* data, std::size_t element) const {
 
 void GvfCommands::border_forces(const GvfInput& in, cl_uint* c) {
   v_ = planes();
-  flags_ = ctx_.buffer(launched_);
+  flags_ = ctx_.buffer(launched_ + 16);  // gvf_distance_x reads a row's last 16 at once
   const Buffer ds = padded_upload(in.density_source, sizeof(float));
   const Buffer dt = padded_upload(in.density_target, sizeof(float));
   const Buffer as = padded_upload(in.active_source, 1);
@@ -127,6 +157,7 @@ void GvfCommands::border_forces(const GvfInput& in, cl_uint* c) {
 void GvfCommands::iterations(const GvfSchedule& schedule, GvfRun& run, cl_uint* bits) {
   if (schedule.iterations <= 0) return;
   Buffer other = planes();
+  const Buffer wake_step = wake();
   Buffer residual = ctx_.buffer(sizeof(cl_uint));
   Kernel step = ctx_.kernel("gvf.cl", "gvf_step");
   Kernel step_residual = ctx_.kernel("gvf.cl", "gvf_step_residual");
@@ -145,7 +176,9 @@ void GvfCommands::iterations(const GvfSchedule& schedule, GvfRun& run, cl_uint* 
       step_residual.arg(9, residual);
       ctx_.launch(step_residual, items, local_);
     } else {
-      step.args(v_, other, flags_, c_pad, c_stride, nx, nxny, cl_float(schedule.dt));
+      // The first step writes every block of `other`, so that both buffers hold each (kernels/gvf.cl).
+      step.args(v_, other, flags_, c_pad, c_stride, nx, nxny, cl_float(schedule.dt), wake_step, cl_int(it + 1),
+                cl_int(it == 0));
       ctx_.launch(step, items, local_);
     }
     std::swap(v_, other);

@@ -2,9 +2,11 @@
 // OpenCL against the serial reference, zero-gradient safety and option checks.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <string>
 
@@ -35,11 +37,11 @@ struct Pair {
 };
 
 // Two NMR models of the Trp-cage (1l2y: same frame, different conformations), Δ = 1 Å.
-Pair trp_cage_pair(int model_s, int model_t, float spacing) {
+Pair trp_cage_pair(int model_s, int model_t, float spacing, float padding_voxels = 4.0f) {
   const auto models = read_structures(test::data("nmr_ensembles/1l2y.pdb"));
   DensityOptions o;
   o.spacing = spacing;
-  o.padding_voxels = 4.0f;
+  o.padding_voxels = padding_voxels;
   const auto as = density_atoms(models.at(model_s - 1), o);
   const auto at = density_atoms(models.at(model_t - 1), o);
   const Lattice l = union_lattice(density_lattice(as, o), density_lattice(at, o));
@@ -215,6 +217,73 @@ TEST(TwoWayGvf, OpenClAgreesWithReference) {
   EXPECT_LE(longest, 1.0 + 1e-5);
   std::printf("[ gvf ] 50 iterations: residual %.3g (reference) %.3g (OpenCL), max |diff| %.2g\n",
               ref.residual, cl.residual, worst);
+}
+
+namespace {
+
+// Each node's 6-neighbour (L1) distance in nodes to the nearest border node (b = 1), by a
+// breadth-first search: after k steps v can be non-zero only within k of one.
+std::vector<int> steps_from_border(const GvfField& f) {
+  const Lattice& l = f.lattice;
+  std::vector<int> d(l.voxels(), -1);
+  std::vector<std::size_t> front;
+  for (std::size_t n = 0; n < d.size(); ++n)
+    if (f.v[4 * n + 3] == 1.0f) d[n] = 0, front.push_back(n);
+  for (std::size_t head = 0; head < front.size(); ++head) {
+    const std::size_t n = front[head];
+    const int i = int(n % l.nx), j = int(n / l.nx % l.ny), k = int(n / (std::size_t(l.nx) * l.ny));
+    const int next[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k}, {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
+    for (const auto& c : next)
+      if (c[0] >= 0 && c[1] >= 0 && c[2] >= 0 && c[0] < l.nx && c[1] < l.ny && c[2] < l.nz) {
+        const std::size_t m = l.index(c[0], c[1], c[2]);
+        if (d[m] < 0) d[m] = d[n] + 1, front.push_back(m);
+      }
+  }
+  return d;
+}
+
+}  // namespace
+
+// The device skips blocks of 16 nodes that lie further from the border than the steps taken
+// (kernels/gvf.cl, gvf_wake): they are zero. On lattices with wide zero margins, rows that are
+// not a multiple of 16 long and rows shorter than 16, the device must still equal the serial
+// reference bit for bit after 1, 2, 5 and 50 steps, and the front must be where the distance
+// says: zero beyond k, non-zero somewhere at k.
+TEST(TwoWayGvf, NodesBeyondTheFrontStayZeroAndTheDeviceEqualsTheReference) {
+  struct Case {
+    float spacing, padding_voxels;
+  };
+  bool short_rows = false, far_margin = false;
+  for (const Case c : {Case{1.0f, 20.0f}, Case{2.0f, 9.0f}, Case{4.0f, 1.0f}}) {
+    const Pair p = trp_cage_pair(1, 10, c.spacing, c.padding_voxels);
+    const Lattice& l = p.source.lattice;
+    SCOPED_TRACE(std::to_string(l.nx) + "x" + std::to_string(l.ny) + "x" + std::to_string(l.nz));
+    short_rows = short_rows || l.nx < 16;
+    const std::vector<int> d = steps_from_border(run(p, 0, nullptr));
+    const std::size_t beyond5 = std::count_if(d.begin(), d.end(), [](int x) { return x > 5; });
+    far_margin = far_margin || beyond5 > d.size() / 2;
+    for (int k : {1, 2, 5, 50}) {
+      SCOPED_TRACE("k = " + std::to_string(k));
+      const GvfField ref = run(p, k, nullptr), cl = run(p, k, opencl());
+      ASSERT_EQ(ref.v.size(), cl.v.size());
+      EXPECT_EQ(std::memcmp(ref.v.data(), cl.v.data(), ref.v.size() * sizeof(float)), 0);
+      EXPECT_EQ(ref.residual, cl.residual);
+      std::size_t at_front = 0, reached = 0;
+      for (std::size_t n = 0; n < d.size(); ++n) {
+        const bool nonzero = ref.v[4 * n] != 0.0f || ref.v[4 * n + 1] != 0.0f || ref.v[4 * n + 2] != 0.0f;
+        if (d[n] > k) {
+          ASSERT_FALSE(nonzero) << "node " << n << " at distance " << d[n];
+        }
+        at_front += d[n] == k;
+        reached += d[n] == k && nonzero;
+      }
+      if (at_front > 0) {
+        EXPECT_GT(reached, 0u);
+      }
+    }
+  }
+  EXPECT_TRUE(short_rows);  // the cases cover rows shorter than one block
+  EXPECT_TRUE(far_margin);  // and a lattice mostly more than 5 steps from the border
 }
 
 TEST(TwoWayGvf, ToleranceStopsEarlyAndTheResidualNeverGrows) {

@@ -11,6 +11,8 @@
 // Border nodes hold v = F~ and b = 1 (F~ is a unit vector, so |F~|^2 = 1 exactly by
 // definition); every other node has b = 0. Border nodes therefore never change, and the
 // serial reference in nodes/two_way_gvf.cpp evaluates the same expressions in the same order.
+// A step skips the blocks that still lie further from every border node than the steps taken
+// (gvf_distance_*, gvf_wake): they are exactly zero, so the field is the same bit for bit.
 #pragma OPENCL FP_CONTRACT OFF
 
 // Per-node flags, written by gvf_init and read by every step: which of the six neighbours lie
@@ -191,11 +193,149 @@ inline float16 gvf_update16(__global const float* p, int n, int nx, int nxny, co
   return c + m->step * lap;
 }
 
+// The steps a node is away from the border: its 6-neighbour (L1) distance in nodes to the
+// nearest fixed node, at most 255. After s Jacobi steps v can be non-zero only within s such
+// steps of a fixed node (v is F~ at the fixed nodes and 0 elsewhere at the start, and each
+// step mixes a node with its six neighbours), so the distance says from which step on a node
+// may be non-zero. The L1 distance is separable into passes along x, y and z, each a forward
+// and a backward run of d = min(d, previous + 1). They work on d, a byte lattice whose rows
+// are padded to pitch (a multiple of 16) so that 16 consecutive x are one aligned uchar16:
+// the y and z passes run 16 lines side by side, the x pass 16 nodes of a row at once; the
+// z pass leaves the distances without the padding for gvf_wake.
+
+// Lanes shifted up (lane e takes x[e - k]) or down (x[e + k]) by k, 255 shifted in. Vector
+// literals of swizzles rather than shuffle(): PoCL calls a scalar library function for a
+// uchar16 shuffle.
+inline uchar16 shift_up1(uchar16 x) { return (uchar16)((uchar)255, x.s012, x.s3456, x.s789abcde); }
+inline uchar16 shift_up2(uchar16 x) { return (uchar16)((uchar2)(255), x.s01234567, x.s89ab, x.scd); }
+inline uchar16 shift_up4(uchar16 x) { return (uchar16)((uchar4)(255), x.s01234567, x.s89ab); }
+inline uchar16 shift_up8(uchar16 x) { return (uchar16)((uchar8)(255), x.lo); }
+inline uchar16 shift_down1(uchar16 x) { return (uchar16)(x.s123, x.s4567, x.s89abcdef, (uchar)255); }
+inline uchar16 shift_down2(uchar16 x) { return (uchar16)(x.s23, x.s4567, x.s89abcdef, (uchar2)(255)); }
+inline uchar16 shift_down4(uchar16 x) { return (uchar16)(x.s4567, x.s89abcdef, (uchar4)(255)); }
+inline uchar16 shift_down8(uchar16 x) { return (uchar16)(x.hi, (uchar8)(255)); }
+
+// min over e' ≤ e of x[e'] + (e − e') (forward) or over e' ≥ e of x[e'] + (e' − e), lane by
+// lane, with the run `carry` arriving from the previous vector (255: none).
+inline uchar16 run_forward(uchar16 x, uchar carry) {
+  const uchar16 ramp = (uchar16)(1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16);
+  x = min(x, add_sat(shift_up1(x), (uchar16)(1)));
+  x = min(x, add_sat(shift_up2(x), (uchar16)(2)));
+  x = min(x, add_sat(shift_up4(x), (uchar16)(4)));
+  x = min(x, add_sat(shift_up8(x), (uchar16)(8)));
+  return min(x, add_sat((uchar16)(carry), ramp));
+}
+
+inline uchar16 run_backward(uchar16 x, uchar carry) {
+  const uchar16 ramp = (uchar16)(16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1);
+  x = min(x, add_sat(shift_down1(x), (uchar16)(1)));
+  x = min(x, add_sat(shift_down2(x), (uchar16)(2)));
+  x = min(x, add_sat(shift_down4(x), (uchar16)(4)));
+  x = min(x, add_sat(shift_down8(x), (uchar16)(8)));
+  return min(x, add_sat((uchar16)(carry), ramp));
+}
+
+// One work-item per row (j, k): 0 at the fixed nodes, 255 elsewhere and in the padding, then
+// the x runs. flags must be readable 15 bytes past the last node.
+__kernel void gvf_distance_x(__global const uchar* flags, __global uchar* d, int nx, int ny, int nz,
+                             int pitch) {
+  const int j = (int)get_global_id(0), k = (int)get_global_id(1);
+  if (j >= ny || k >= nz) return;
+  const int row = j + ny * k;
+  __global const uchar* f = flags + (size_t)nx * (size_t)row;
+  __global uchar* r = d + (size_t)pitch * (size_t)row;
+  const int16 lane = (int16)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  uchar carry = 255;
+  for (int i = 0; i < pitch; i += 16) {
+    const char16 fixed = (vload16(0, f + i) & (uchar16)(GVF_FIXED)) != (uchar16)(0);
+    const char16 inside = convert_char16(lane + i < (int16)(nx));
+    const uchar16 x = run_forward(select((uchar16)(255), (uchar16)(0), fixed & inside), carry);
+    vstore16(x, 0, r + i);
+    carry = x.sf;
+  }
+  carry = 255;
+  for (int i = pitch - 16; i >= 0; i -= 16) {
+    const uchar16 x = run_backward(vload16(0, r + i), carry);
+    vstore16(x, 0, r + i);
+    carry = x.s0;
+  }
+}
+
+// The runs along `count` vectors `stride` bytes apart from line, 16 lines side by side.
+inline void run_lines(__global uchar* line, size_t stride, int count) {
+  uchar16 run = (uchar16)(255);
+  for (int c = 0; c < count; ++c) {
+    __global uchar* at = line + (size_t)c * stride;
+    run = min(vload16(0, at), add_sat(run, (uchar16)(1)));
+    vstore16(run, 0, at);
+  }
+  run = (uchar16)(255);
+  for (int c = count - 1; c >= 0; --c) {
+    __global uchar* at = line + (size_t)c * stride;
+    run = min(vload16(0, at), add_sat(run, (uchar16)(1)));
+    vstore16(run, 0, at);
+  }
+}
+
+// One work-item per 16 x and one k: the y runs.
+__kernel void gvf_distance_y(__global uchar* d, int ny, int nz, int pitch) {
+  const int i = (int)get_global_id(0) * 16, k = (int)get_global_id(1);
+  if (i >= pitch || k >= nz) return;
+  run_lines(d + i + (size_t)pitch * (size_t)ny * (size_t)k, (size_t)pitch, ny);
+}
+
+// One work-item per 16 x and one j: the z runs, whose results (the distances) go to `out`
+// without the padding, x fastest (nodes i … i + 15 of each row; only those up to nx - 1 of a
+// row's last vector, whose other lanes would land on the next row).
+__kernel void gvf_distance_z(__global uchar* d, __global uchar* out, int nx, int ny, int nz, int pitch) {
+  const int i = (int)get_global_id(0) * 16, j = (int)get_global_id(1);
+  if (i >= pitch || j >= ny) return;
+  const size_t stride = (size_t)pitch * (size_t)ny;
+  __global uchar* line = d + i + (size_t)pitch * (size_t)j;
+  uchar16 run = (uchar16)(255);
+  for (int k = 0; k < nz; ++k) {
+    __global uchar* at = line + (size_t)k * stride;
+    run = min(vload16(0, at), add_sat(run, (uchar16)(1)));
+    vstore16(run, 0, at);
+  }
+  run = (uchar16)(255);
+  for (int k = nz - 1; k >= 0; --k) {
+    run = min(vload16(0, line + (size_t)k * stride), add_sat(run, (uchar16)(1)));
+    __global uchar* to = out + (size_t)i + (size_t)nx * ((size_t)j + (size_t)ny * (size_t)k);
+    if (i + 16 <= nx) {
+      vstore16(run, 0, to);
+    } else {
+      const uchar l[16] = {run.s0, run.s1, run.s2, run.s3, run.s4, run.s5, run.s6, run.s7,
+                           run.s8, run.s9, run.sa, run.sb, run.sc, run.sd, run.se, run.sf};
+      for (int e = 0; e < nx - i; ++e) to[e] = l[e];
+    }
+  }
+}
+
+// The step from which block b (nodes 16b … 16b + 15) may be non-zero: the least distance of
+// its nodes. d holds 0 past the last node, so that a block running past it is always updated.
+__kernel void gvf_wake(__global const uchar* d, __global uchar* wake, uint blocks) {
+  const uint b = get_global_id(0);
+  if (b >= blocks) return;
+  const uchar16 x = vload16(b, d);
+  const uchar8 m8 = min(x.lo, x.hi);
+  const uchar4 m4 = min(m8.lo, m8.hi);
+  const uchar2 m2 = min(m4.lo, m4.hi);
+  wake[b] = min(m2.x, m2.y);
+}
+
 // One step over all planes; launched with one work-item per 16 nodes (no bounds test: the
-// padding and the fixed flags past the end absorb the rounded-up items).
+// padding and the fixed flags past the end absorb the rounded-up items). step is the step's
+// number, 1 for the first. A block with wake > step is zero in v and in v_next (see
+// gvf_wake): it would compute 0 + dt·(0 + … − 6·0) = +0 and is skipped. v_next holds those
+// zeros because such a block was skipped in every earlier step too, so both ping-pong buffers
+// must hold every block once: the first step (step = 1, every block with wake ≤ 1 computed)
+// is launched with every_block = 1 and writes all of them.
 __kernel void gvf_step(__global const float* v, __global float* v_next, __global const uchar* flags,
-                       int pad, int stride, int nx, int nxny, float dt) {
+                       int pad, int stride, int nx, int nxny, float dt, __global const uchar* wake,
+                       int step, int every_block) {
   const int n = (int)get_global_id(0) * 16;
+  if (!every_block && wake[n / 16] > step) return;
   const GvfMasks m = gvf_masks(flags, n, dt);
   float16 old;
   // Unrolled: PoCL otherwise keeps six pointer increments and a loop per component (measured
