@@ -15,8 +15,7 @@ namespace {
 
 constexpr std::size_t kNodesPerItem = 16;  // float16 per work-item (kernels/gvf.cl)
 
-// Work-items per group of the stencil launches: a power of two (the residual reduction needs
-// one), capped by the device. On PoCL (CALB pair lattice 78×77×80, 50 iterations, one run)
+// Work-items per group of the stencil launches: a power of two, capped by the device. On PoCL (CALB pair lattice 78×77×80, 50 iterations, one run)
 // 16…256 items per group measured within noise of each other; 256 keeps the group count low.
 // SURFDIFF_GVF_LOCAL=w overrides it (for such measurements).
 std::size_t stencil_local(const Context& ctx) {
@@ -171,9 +170,7 @@ void GvfCommands::iterations(const GvfSchedule& schedule, GvfRun& run, cl_uint* 
     const bool want_residual = last || (early_stop && (it + 1) % every == 0);
     if (want_residual) {
       ctx_.fill_zero(residual);
-      step_residual.args(v_, other, flags_, c_pad, c_stride, nx, nxny, cl_float(schedule.dt));
-      check(clSetKernelArg(step_residual.get(), 8, local_ * sizeof(cl_float), nullptr), "clSetKernelArg(scratch)");
-      step_residual.arg(9, residual);
+      step_residual.args(v_, other, flags_, c_pad, c_stride, nx, nxny, cl_float(schedule.dt), residual);
       ctx_.launch(step_residual, items, local_);
     } else {
       // The first step writes every block of `other`, so that both buffers hold each (kernels/gvf.cl).

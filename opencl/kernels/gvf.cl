@@ -112,15 +112,12 @@ inline void normalize16(float16* x, float16* y, float16* z) {
 // the flags (which hold the neighbour bits from gvf_flags; entries past the end are fixed and
 // have none, so they stay zero). The densities and masks are padded like the planes (pad
 // floats/bytes in front). counts[0..2] receive the numbers of nodes in S's border, in T's
-// border and in both, summed per work-group in local memory first.
+// border and in both (global atomics: a work-group sum in local memory would need barriers,
+// and across a barrier PoCL keeps every work-item's masks in memory; measured twice as slow).
 __kernel void gvf_init(__global const float* density_source, __global const uchar* active_source,
                        __global const float* density_target, __global const uchar* active_target,
                        int nx, int nxny, float spacing, __global float* v, int pad, int stride,
                        __global uchar* flags, __global uint* counts) {
-  __local uint group_counts[3];
-  if (get_local_id(0) == 0) group_counts[0] = group_counts[1] = group_counts[2] = 0;
-  barrier(CLK_LOCAL_MEM_FENCE);
-
   const int n = (int)get_global_id(0) * 16;
   const int16 fl = convert_int16(*(__global const uchar16*)(flags + n));
   const GvfMasks m = gvf_masks_of(fl, 0.0f);
@@ -162,13 +159,9 @@ __kernel void gvf_init(__global const float* density_source, __global const ucha
   const int16 ones = (int16)(1);
   const int16 cs = bs & ones, ct = bt & ones, cb = both & ones;
   const int ns = (int)lane_sum16(cs), nt = (int)lane_sum16(ct), nb = (int)lane_sum16(cb);
-  if (ns) atomic_add(&group_counts[0], (uint)ns);
-  if (nt) atomic_add(&group_counts[1], (uint)nt);
-  if (nb) atomic_add(&group_counts[2], (uint)nb);
-  barrier(CLK_LOCAL_MEM_FENCE);
-  if (get_local_id(0) == 0)
-    for (int c = 0; c < 3; ++c)
-      if (group_counts[c]) atomic_add(&counts[c], group_counts[c]);
+  if (ns) atomic_add(&counts[0], (uint)ns);
+  if (nt) atomic_add(&counts[1], (uint)nt);
+  if (nb) atomic_add(&counts[2], (uint)nb);
 }
 
 // One Jacobi step of Eq. 5 for nodes n … n+15 (n a multiple of 16) of the plane p (already
@@ -346,16 +339,14 @@ __kernel void gvf_step(__global const float* v, __global float* v_next, __global
   }
 }
 
-// gvf_step that also leaves max |v_next - v| (over this launch) in *residual, as the bits of
-// a non-negative float (their unsigned order is the float order). The work-group size must be
-// a power of two and scratch must hold one float per work-item of a group.
+// gvf_step over every block that also leaves max |v_next - v| (over this launch) in
+// *residual, as the bits of a non-negative float (their unsigned order is the float order).
+// Without a work-group reduction: a barrier makes PoCL keep every work-item's values in
+// memory across it (gvf_init cost half as much again with one, TIM 17x17 on PoCL).
 __kernel void gvf_step_residual(__global const float* v, __global float* v_next,
                                 __global const uchar* flags, int pad, int stride, int nx,
-                                int nxny, float dt, __local float* scratch,
-                                __global uint* residual) {
+                                int nxny, float dt, __global uint* residual) {
   const int n = (int)get_global_id(0) * 16;
-  const int lid = (int)get_local_id(0);
-  const int lsize = (int)get_local_size(0);
   const GvfMasks m = gvf_masks(flags, n, dt);
   float16 sq = (float16)(0.0f);
   __attribute__((opencl_unroll_hint(3))) for (int q = 0; q < 3; ++q) {
@@ -370,13 +361,10 @@ __kernel void gvf_step_residual(__global const float* v, __global float* v_next,
   const float8 c8 = fmax(c16.lo, c16.hi);
   const float4 c4 = fmax(c8.lo, c8.hi);
   const float2 c2 = fmax(c4.lo, c4.hi);
-  scratch[lid] = fmax(c2.lo, c2.hi);
-  barrier(CLK_LOCAL_MEM_FENCE);
-  for (int s = lsize / 2; s > 0; s >>= 1) {
-    if (lid < s) scratch[lid] = fmax(scratch[lid], scratch[lid + s]);
-    barrier(CLK_LOCAL_MEM_FENCE);
-  }
-  if (lid == 0 && scratch[0] > 0.0f) atomic_max(residual, as_uint(scratch[0]));
+  const float r = fmax(c2.lo, c2.hi);
+  // *residual only grows: an item whose value does not exceed what it reads there (most, once
+  // a large one has landed) leaves it, so few items take the atomic.
+  if (r > 0.0f && as_uint(r) > *(volatile __global const uint*)residual) atomic_max(residual, as_uint(r));
 }
 
 // The planes into one float4 per node, (vx, vy, vz, b), for the mapping kernels.
