@@ -386,8 +386,10 @@ void PairStageNodes::gvf_body(const PairFlow& in, AsyncNode::gateway_type& gatew
                                       std::function<void(PairFlow)> finish) {
     const double t0 = now_ms();
     const PairGeometry& g = *p.geometry;
+    // No host copy of the field: the pair's map and refine stages run on this device (p.device),
+    // on contexts that share its buffers.
     std::shared_ptr<GvfPending> pending = enqueue_two_way_gvf(g.density_S, g.active_S, g.density_T, g.active_T,
-                                                              options_->gvf, *lease->get());
+                                                              options_->gvf, *lease->get(), false);
     const std::string device = lease->get()->device().name;
     completion_.when_complete(pending->commands->done, [p, pending, t0, device, finish](cl_int status) mutable {
       PairFlow q = std::move(p);

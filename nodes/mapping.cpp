@@ -51,6 +51,10 @@ enum Status { kMoving = 0, kFrozen = 1, kStalled = 2, kTrapped = 3, kOutside = 4
 // (vx, vy, vz, ρ_reach) per node: the layout kernels/mapping.cl walks on.
 std::vector<float> pack_walkway(const GvfField& field, const ScalarField& reach) {
   const std::size_t nodes = reach.values.size();
+  if (field.v.size() != 4 * nodes)
+    throw std::invalid_argument(
+        "deform_onto: the GVF field has no host copy (enqueue_two_way_gvf without one), so it can only be walked "
+        "on a device that shares its buffer's OpenCL context");
   std::vector<float> w(4 * nodes);
   for (std::size_t n = 0; n < nodes; ++n) {
     w[4 * n + 0] = field.v[4 * n + 0];
@@ -274,7 +278,8 @@ void check_walk_inputs(const std::vector<Vec3>& start, const GvfField& field, co
   const Lattice& l = reach_density.lattice;
   if (!(field.lattice == l))
     throw std::invalid_argument("deform_onto: the GVF field and the reach density must share one lattice");
-  if (field.v.size() != 4 * l.voxels() || reach_density.values.size() != l.voxels())
+  const bool device_only = field.v.empty() && field.device;  // enqueue_two_way_gvf without a host copy
+  if ((!device_only && field.v.size() != 4 * l.voxels()) || reach_density.values.size() != l.voxels())
     throw std::invalid_argument("deform_onto: field or density size does not match its lattice");
   if (!(l.spacing > 0.0f)) throw std::invalid_argument("deform_onto: lattice spacing must be > 0");
   for (std::size_t v = 0; v < start.size(); ++v)

@@ -216,7 +216,8 @@ std::unique_ptr<GvfPending> enqueue_two_way_gvf(const ScalarField& density_sourc
                                                 const std::vector<std::uint8_t>& active_source,
                                                 const ScalarField& density_target,
                                                 const std::vector<std::uint8_t>& active_target,
-                                                const GvfOptions& options, const ocl::Context& ctx) {
+                                                const GvfOptions& options, const ocl::Context& ctx,
+                                                bool host_copy) {
   check_gvf_inputs(density_source, active_source, density_target, active_target, options);
   const Lattice& l = density_source.lattice;
   auto p = std::make_unique<GvfPending>();
@@ -225,7 +226,7 @@ std::unique_ptr<GvfPending> enqueue_two_way_gvf(const ScalarField& density_sourc
   const ocl::GvfInput in{density_source.values.data(), active_source.data(),
                          density_target.values.data(), active_target.data()};
   const ocl::GvfSchedule schedule{options.iterations, options.dt, options.tolerance, options.check_every};
-  p->commands = ocl::gvf_enqueue(ctx, grid, in, schedule, p->field.v);
+  p->commands = ocl::gvf_enqueue(ctx, grid, in, schedule, p->field.v, host_copy);
   return p;
 }
 

@@ -33,6 +33,8 @@ struct GvfField {
   // 4 floats per node (x fastest): (vx, vy, vz, b). v is unitless (|v| ≤ 1) and points toward
   // atom centres, like the density gradient (it is not inverted inside T; the mapping applies
   // a per-vertex sign). b = |F~|², stored as exactly 1 at border nodes and 0 elsewhere.
+  // Empty when enqueue_two_way_gvf ran without a host copy: the field is then only in `device`
+  // (and sample(), at() and b() must not be called).
   std::vector<float> v;
   // When computed with OpenCL: the same v in a device buffer of that context (one float4 per
   // node), which the mapping packs its walkways from without a host round trip. Null otherwise.
@@ -65,6 +67,9 @@ GvfField two_way_gvf(const ScalarField& density_source, const std::vector<std::u
 // two_way_gvf on ctx's device, enqueued and flushed, not waited for: a device stage returns at
 // once and finishes when commands->done has completed (its host memory: the inputs, which must
 // outlive that event, and field.v). Needs options.tolerance == 0 (a fixed iteration count).
+// host_copy = false leaves field.v empty: the field is then only in field.device, which the
+// mapping walks on from any context sharing that buffer's OpenCL context (deform_onto refuses it
+// elsewhere, and without a context).
 struct GvfPending {
   GvfPending();
   ~GvfPending();
@@ -75,7 +80,8 @@ std::unique_ptr<GvfPending> enqueue_two_way_gvf(const ScalarField& density_sourc
                                                 const std::vector<std::uint8_t>& active_source,
                                                 const ScalarField& density_target,
                                                 const std::vector<std::uint8_t>& active_target,
-                                                const GvfOptions& options, const ocl::Context& ctx);
+                                                const GvfOptions& options, const ocl::Context& ctx,
+                                                bool host_copy = true);
 // After commands->done completed: the same GvfField two_way_gvf returns.
 GvfField finish_two_way_gvf(GvfPending& pending);
 

@@ -235,12 +235,13 @@ GvfRun GvfEnqueued::run() const {
 }
 
 std::unique_ptr<GvfEnqueued> gvf_enqueue(const Context& ctx, const GvfGrid& grid, const GvfInput& in,
-                                         const GvfSchedule& schedule, std::vector<float>& v) {
+                                         const GvfSchedule& schedule, std::vector<float>& v, bool read_back) {
   if (schedule.tolerance > 0.0f)
     throw Error("gvf_enqueue: an early stop (tolerance > 0) needs the residual on the host; use gvf_on_device");
   auto e = std::make_unique<GvfEnqueued>();
   e->field = ctx.buffer(std::max<std::size_t>(1, grid.nodes()) * 4 * sizeof(float));
-  v.assign(grid.nodes() * 4, 0.0f);
+  v.clear();
+  if (read_back) v.assign(grid.nodes() * 4, 0.0f);
   if (grid.nodes() > 0) {
     GvfCommands commands(ctx, grid, false);
     commands.border_forces(in, e->counts);

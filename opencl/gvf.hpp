@@ -68,8 +68,10 @@ struct GvfEnqueued {
 
 // gvf's commands, in gvf_on_device's order, without one blocking call: the inputs' host memory
 // and v must stay valid until `done` completes. A fixed iteration count only: a schedule with a
-// tolerance (an early stop decided on the host) throws Error.
+// tolerance (an early stop decided on the host) throws Error. read_back = false leaves v empty
+// and the field only in `field` (no 16 bytes per node copied to the host).
 std::unique_ptr<GvfEnqueued> gvf_enqueue(const Context& ctx, const GvfGrid& grid, const GvfInput& in,
-                                         const GvfSchedule& schedule, std::vector<float>& v);
+                                         const GvfSchedule& schedule, std::vector<float>& v,
+                                         bool read_back = true);
 
 }  // namespace surfdiff::ocl

@@ -12,10 +12,12 @@
 
 #include "nodes/error.hpp"
 #include "nodes/gaussian_density.hpp"
+#include "nodes/mapping.hpp"
 #include "nodes/structure.hpp"
 #include "nodes/surface.hpp"
 #include "nodes/two_way_gvf.hpp"
 #include "opencl/context.hpp"
+#include "opencl/gvf.hpp"
 #include "test_support.hpp"
 
 using namespace surfdiff;
@@ -284,6 +286,41 @@ TEST(TwoWayGvf, NodesBeyondTheFrontStayZeroAndTheDeviceEqualsTheReference) {
   }
   EXPECT_TRUE(short_rows);  // the cases cover rows shorter than one block
   EXPECT_TRUE(far_margin);  // and a lattice mostly more than 5 steps from the border
+}
+
+// The pair graph enqueues the GVF without a host copy (16 bytes per node not read back): the
+// field is then only on the device, and the mapping walks it there to the same end points as
+// with a copy, while a walk that would need the host copy is refused with a message.
+TEST(TwoWayGvf, EnqueuedWithoutAHostCopyTheDeviceFieldWalksTheSame) {
+  const Pair p = trp_cage_pair(1, 10, 1.0f);
+  GvfOptions o;
+  auto finish = [&](bool host_copy) {
+    auto pending = enqueue_two_way_gvf(p.source, p.active_source, p.target, p.active_target, o, *opencl(), host_copy);
+    EXPECT_EQ(clWaitForEvents(1, &pending->commands->done), CL_SUCCESS);
+    return finish_two_way_gvf(*pending);
+  };
+  const GvfField with = finish(true), without = finish(false);
+  ASSERT_EQ(with.v.size(), 4 * p.source.lattice.voxels());
+  EXPECT_TRUE(without.v.empty());
+  ASSERT_TRUE(without.device);
+  EXPECT_EQ(with.residual, without.residual);
+  // Start points: every 7th node of the lattice (many cross the target's surface on the way).
+  std::vector<Vec3> start;
+  const Lattice& l = p.source.lattice;
+  for (std::size_t n = 0; n < l.voxels(); n += 7)
+    start.push_back(l.node(int(n % l.nx), int(n / l.nx % l.ny), int(n / (std::size_t(l.nx) * l.ny))));
+  const VertexPaths a = deform_onto(start, with, p.target, MappingOptions{}, opencl());
+  const VertexPaths b = deform_onto(start, without, p.target, MappingOptions{}, opencl());
+  ASSERT_EQ(a.position.size(), b.position.size());
+  EXPECT_EQ(std::memcmp(a.position.data(), b.position.data(), a.position.size() * sizeof(Vec3)), 0);
+  EXPECT_EQ(std::memcmp(a.g.data(), b.g.data(), a.g.size() * sizeof(float)), 0);
+  EXPECT_GT(a.converged.size(), 0u);
+  try {
+    deform_onto(start, without, p.target, MappingOptions{}, nullptr);
+    ADD_FAILURE() << "a walk on the host needs the host copy";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no host copy"), std::string::npos) << e.what();
+  }
 }
 
 TEST(TwoWayGvf, ToleranceStopsEarlyAndTheResidualNeverGrows) {
