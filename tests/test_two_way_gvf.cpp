@@ -264,6 +264,8 @@ TEST(TwoWayGvf, NodesBeyondTheFrontStayZeroAndTheDeviceEqualsTheReference) {
     const std::vector<int> d = steps_from_border(run(p, 0, nullptr));
     const std::size_t beyond5 = std::count_if(d.begin(), d.end(), [](int x) { return x > 5; });
     far_margin = far_margin || beyond5 > d.size() / 2;
+    std::printf("[ gvf ] lattice %dx%dx%d: %.0f %% of the nodes more than 5 steps from the border\n", l.nx, l.ny,
+                l.nz, 100.0 * double(beyond5) / double(d.size()));
     for (int k : {1, 2, 5, 50}) {
       SCOPED_TRACE("k = " + std::to_string(k));
       const GvfField ref = run(p, k, nullptr), cl = run(p, k, opencl());
