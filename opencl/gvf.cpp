@@ -15,8 +15,9 @@ namespace {
 
 constexpr std::size_t kNodesPerItem = 16;  // float16 per work-item (kernels/gvf.cl)
 
-// Work-items per group of the stencil launches: a power of two, capped by the device. On PoCL (CALB pair lattice 78×77×80, 50 iterations, one run)
-// 16…256 items per group measured within noise of each other; 256 keeps the group count low.
+// Work-items per group of the stencil launches: a power of two, capped by the device. On PoCL
+// (CALB pair lattice 78×77×80, 50 iterations, one run) 16…256 items per group measured within
+// noise of each other; 256 keeps the group count low.
 // SURFDIFF_GVF_LOCAL=w overrides it (for such measurements).
 std::size_t stencil_local(const Context& ctx) {
   std::size_t w = 256;

@@ -322,8 +322,8 @@ __kernel void gvf_wake(__global const uchar* d, __global uchar* wake, uint block
 // number, 1 for the first. A block with wake > step is zero in v and in v_next (see
 // gvf_wake): it would compute 0 + dt·(0 + … − 6·0) = +0 and is skipped. v_next holds those
 // zeros because such a block was skipped in every earlier step too, so both ping-pong buffers
-// must hold every block once: the first step (step = 1, every block with wake ≤ 1 computed)
-// is launched with every_block = 1 and writes all of them.
+// must hold every block once: v_next's have not been written before the first step, which is
+// launched with every_block = 1 and writes all of them.
 __kernel void gvf_step(__global const float* v, __global float* v_next, __global const uchar* flags,
                        int pad, int stride, int nx, int nxny, float dt, __global const uchar* wake,
                        int step, int every_block) {
@@ -342,7 +342,8 @@ __kernel void gvf_step(__global const float* v, __global float* v_next, __global
 // gvf_step over every block that also leaves max |v_next - v| (over this launch) in
 // *residual, as the bits of a non-negative float (their unsigned order is the float order).
 // Without a work-group reduction: a barrier makes PoCL keep every work-item's values in
-// memory across it (gvf_init cost half as much again with one, TIM 17x17 on PoCL).
+// memory across it (this kernel took 1.5 times as long with one, gvf_init 2.3 times; TIM
+// 17x17 on PoCL).
 __kernel void gvf_step_residual(__global const float* v, __global float* v_next,
                                 __global const uchar* flags, int pad, int stride, int nx,
                                 int nxny, float dt, __global uint* residual) {
