@@ -157,7 +157,8 @@ void GvfCommands::border_forces(const GvfInput& in, cl_uint* c) {
 void GvfCommands::iterations(const GvfSchedule& schedule, GvfRun& run, cl_uint* bits) {
   if (schedule.iterations <= 0) return;
   Buffer other = planes();
-  const Buffer wake_step = wake();
+  // A single step is the residual's, which skips nothing.
+  const Buffer wake_step = schedule.iterations > 1 ? wake() : Buffer();
   Buffer residual = ctx_.buffer(sizeof(cl_uint));
   Kernel step = ctx_.kernel("gvf.cl", "gvf_step");
   Kernel step_residual = ctx_.kernel("gvf.cl", "gvf_step_residual");

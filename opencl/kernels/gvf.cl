@@ -254,15 +254,20 @@ __kernel void gvf_distance_x(__global const uchar* flags, __global uchar* d, int
   }
 }
 
-// The runs along `count` vectors `stride` bytes apart from line, 16 lines side by side.
-inline void run_lines(__global uchar* line, size_t stride, int count) {
+// The forward run along `count` vectors `stride` bytes apart from line, 16 lines side by side.
+inline void run_lines_forward(__global uchar* line, size_t stride, int count) {
   uchar16 run = (uchar16)(255);
   for (int c = 0; c < count; ++c) {
     __global uchar* at = line + (size_t)c * stride;
     run = min(vload16(0, at), add_sat(run, (uchar16)(1)));
     vstore16(run, 0, at);
   }
-  run = (uchar16)(255);
+}
+
+// The forward and the backward run, in place.
+inline void run_lines(__global uchar* line, size_t stride, int count) {
+  run_lines_forward(line, stride, count);
+  uchar16 run = (uchar16)(255);
   for (int c = count - 1; c >= 0; --c) {
     __global uchar* at = line + (size_t)c * stride;
     run = min(vload16(0, at), add_sat(run, (uchar16)(1)));
@@ -285,13 +290,8 @@ __kernel void gvf_distance_z(__global uchar* d, __global uchar* out, int nx, int
   if (i >= pitch || j >= ny) return;
   const size_t stride = (size_t)pitch * (size_t)ny;
   __global uchar* line = d + i + (size_t)pitch * (size_t)j;
+  run_lines_forward(line, stride, nz);
   uchar16 run = (uchar16)(255);
-  for (int k = 0; k < nz; ++k) {
-    __global uchar* at = line + (size_t)k * stride;
-    run = min(vload16(0, at), add_sat(run, (uchar16)(1)));
-    vstore16(run, 0, at);
-  }
-  run = (uchar16)(255);
   for (int k = nz - 1; k >= 0; --k) {
     run = min(vload16(0, line + (size_t)k * stride), add_sat(run, (uchar16)(1)));
     __global uchar* to = out + (size_t)i + (size_t)nx * ((size_t)j + (size_t)ny * (size_t)k);
