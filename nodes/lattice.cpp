@@ -90,10 +90,15 @@ Vec3 ScalarField::gradient(const Vec3& p) const {
 }
 
 std::vector<float> ScalarField::packed_with_gradient() const {
+  std::vector<float> out(values.size() * 4);
+  pack_with_gradient(out.data());
+  return out;
+}
+
+void ScalarField::pack_with_gradient(float* out) const {
   // Row by row with direct strides (the same differences as node_derivative(): central inside,
   // one-sided at the boundary, 0 along an axis of one node).
   const Lattice& l = lattice;
-  std::vector<float> out(values.size() * 4);
   const std::size_t sy = std::size_t(l.nx), sz = std::size_t(l.nx) * std::size_t(l.ny);
   const float h = l.spacing;
   for (int k = 0; k < l.nz; ++k)
@@ -107,7 +112,7 @@ std::vector<float> ScalarField::packed_with_gradient() const {
       const float* zlo = &values[std::size_t(j) * sy + std::size_t(klo) * sz];
       const float* zhi = &values[std::size_t(j) * sy + std::size_t(khi) * sz];
       const float* f = &values[row];
-      float* o = &out[4 * row];
+      float* o = out + 4 * row;
       for (int i = 0; i < l.nx; ++i) {
         const int ilo = std::max(i - 1, 0), ihi = std::min(i + 1, l.nx - 1);
         o[4 * i + 0] = f[i];
@@ -116,7 +121,6 @@ std::vector<float> ScalarField::packed_with_gradient() const {
         o[4 * i + 3] = l.nz < 2 ? 0.0f : (zhi[i] - zlo[i]) / dz;
       }
     }
-  return out;
 }
 
 bool ScalarField::contains(const Vec3& p) const {
@@ -125,7 +129,7 @@ bool ScalarField::contains(const Vec3& p) const {
          u.z <= lattice.nz - 1;
 }
 
-void sample_packed(const std::vector<float>& packed, const Lattice& l, const Vec3& p, float out[4]) {
+void sample_packed(const float* packed, const Lattice& l, const Vec3& p, float out[4]) {
   const Vec3 u = l.to_lattice(p);
   int i, j, k;
   float fx, fy, fz;

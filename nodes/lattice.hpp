@@ -58,12 +58,17 @@ struct ScalarField {
   Vec3 gradient(const Vec3& p) const;
   // (value, ∂x, ∂y, ∂z) per node, 4 floats a node: the layout the OpenCL kernels sample.
   std::vector<float> packed_with_gradient() const;
+  // The same into out, which holds 4 floats a node.
+  void pack_with_gradient(float* out) const;
   // True when p lies inside the lattice's box (no clamping needed).
   bool contains(const Vec3& p) const;
 };
 
 // Trilinear sample of a packed (value, ∂x, ∂y, ∂z) lattice at world position p, clamped like
 // ScalarField::sample; the same arithmetic as sample_packed() in the OpenCL kernels.
-void sample_packed(const std::vector<float>& packed, const Lattice& lattice, const Vec3& p, float out[4]);
+void sample_packed(const float* packed, const Lattice& lattice, const Vec3& p, float out[4]);
+inline void sample_packed(const std::vector<float>& packed, const Lattice& lattice, const Vec3& p, float out[4]) {
+  sample_packed(packed.data(), lattice, p, out);
+}
 
 }  // namespace surfdiff

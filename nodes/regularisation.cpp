@@ -59,7 +59,7 @@ float first_order_distance(const float s[4], float iso) {
   return g > 1e-12f ? std::fabs(s[0] - iso) / g : 0.0f;
 }
 
-float first_order_distance(const std::vector<float>& packed, const Lattice& l, const Vec3& p,
+float first_order_distance(const float* packed, const Lattice& l, const Vec3& p,
                            float iso) {
   float s[4];
   sample_packed(packed, l, p, s);
@@ -68,7 +68,7 @@ float first_order_distance(const std::vector<float>& packed, const Lattice& l, c
 
 // The serial reference, step for step the arithmetic of kernels/regularisation.cl.
 int regularise_serial(std::vector<Vec3>& pos, const std::vector<int>& start,
-                      const std::vector<int>& nb, const std::vector<float>& packed,
+                      const std::vector<int>& nb, const float* packed,
                       const Lattice& l, const RegularisationOptions& o, std::size_t& frozen_count) {
   const std::size_t n = pos.size();
   std::vector<Vec3> lap(n), next(n);
@@ -136,7 +136,7 @@ int regularise_serial(std::vector<Vec3>& pos, const std::vector<int>& start,
 
 // The report's distance after, and normals that follow the moved vertices: both from one
 // sample per vertex.
-RegularisationReport finish_report(Mesh& mesh, const Lattice& l, const std::vector<float>& packed, float iso,
+RegularisationReport finish_report(Mesh& mesh, const Lattice& l, const float* packed, float iso,
                                    RegularisationReport r) {
   mesh.normals.resize(mesh.positions.size());
   const std::vector<Vec3> face_based = vertex_normals(mesh);
@@ -156,7 +156,7 @@ float max_level_set_distance(const Mesh& mesh, const ScalarField& density, float
   const std::vector<float> packed = density.packed_with_gradient();
   float worst = 0;
   for (const Vec3& p : mesh.positions)
-    worst = std::max(worst, first_order_distance(packed, density.lattice, p, iso));
+    worst = std::max(worst, first_order_distance(packed.data(), density.lattice, p, iso));
   return worst;
 }
 
@@ -165,11 +165,12 @@ RegularisationPlan plan_regularisation(const Mesh& mesh, const ScalarField& dens
   o.validate();
   RegularisationPlan plan;
   plan.options = o;
-  plan.packed = density.packed_with_gradient();
+  plan.packed.resize(4 * density.values.size());
+  density.pack_with_gradient(plan.packed.data());
   const Lattice& l = density.lattice;
   for (const Vec3& p : mesh.positions)
     plan.report.max_distance_before =
-        std::max(plan.report.max_distance_before, first_order_distance(plan.packed, l, p, o.iso));
+        std::max(plan.report.max_distance_before, first_order_distance(plan.packed.data(), l, p, o.iso));
   plan.iterate = o.iterations > 0 && !mesh.positions.empty();
   if (!plan.iterate) return plan;
   vertex_adjacency(mesh, plan.start, plan.nb);
@@ -195,7 +196,7 @@ RegularisationReport finish_regularisation(Mesh& mesh, const ScalarField& densit
     for (std::size_t v = 0; v < mesh.positions.size(); ++v)
       mesh.positions[v] = Vec3(plan.pos4[4 * v], plan.pos4[4 * v + 1], plan.pos4[4 * v + 2]);
   }
-  return finish_report(mesh, density.lattice, plan.packed, plan.options.iso, r);
+  return finish_report(mesh, density.lattice, plan.packed.data(), plan.options.iso, r);
 }
 
 RegularisationReport regularise(Mesh& mesh, const ScalarField& density,
@@ -206,8 +207,8 @@ RegularisationReport regularise(Mesh& mesh, const ScalarField& density,
     return finish_regularisation(mesh, density, plan,
                                  ocl::regularise(*ctx, plan.pos4, plan.start, plan.nb, plan.packed_lattice(), plan.params));
   RegularisationReport r = plan.report;
-  r.iterations = regularise_serial(mesh.positions, plan.start, plan.nb, plan.packed, density.lattice, o, r.frozen);
-  return finish_report(mesh, density.lattice, plan.packed, o.iso, r);
+  r.iterations = regularise_serial(mesh.positions, plan.start, plan.nb, plan.packed.data(), density.lattice, o, r.frozen);
+  return finish_report(mesh, density.lattice, plan.packed.data(), o.iso, r);
 }
 
 }  // namespace surfdiff

@@ -5,6 +5,7 @@
 
 #include "nodes/lattice.hpp"
 #include "nodes/mesh.hpp"
+#include "nodes/aligned_allocator.hpp"
 #include "opencl/regularisation.hpp"
 
 namespace surfdiff {
@@ -45,7 +46,7 @@ RegularisationReport regularise(Mesh& mesh, const ScalarField& density,
 struct RegularisationPlan {
   RegularisationOptions options;
   RegularisationReport report;       // max_distance_before set
-  std::vector<float> packed;         // (ρ, ∇ρ) of the density, 4 floats a node
+  DeviceFloats packed;               // (ρ, ∇ρ) of the density, 4 floats a node (a CPU device reads it in place)
   bool iterate = false;              // iterations to run (o.iterations > 0, a non-empty mesh)
   std::vector<int> start, nb;        // vertex adjacency (CSR)
   std::vector<float> pos4;           // x, y, z, 0 a vertex: the iterations' input and output
@@ -53,7 +54,8 @@ struct RegularisationPlan {
   ocl::RegularisationParams params{};
   ocl::PackedLattice packed_lattice() const {  // the lattice as the kernels see it (this plan's packed)
     ocl::PackedLattice l = lattice;
-    l.values = &packed;
+    l.values = packed.data();
+    l.floats = packed.size();
     return l;
   }
 };

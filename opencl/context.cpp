@@ -3,6 +3,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <cstdlib>
 #include <fstream>
 #include <mutex>
@@ -80,6 +81,8 @@ std::vector<DeviceInfo> list_devices() {
       info.global_mem_bytes = device_value<cl_ulong>(d, CL_DEVICE_GLOBAL_MEM_SIZE);
       info.compute_units = device_value<cl_uint>(d, CL_DEVICE_MAX_COMPUTE_UNITS);
       info.max_work_group = device_value<std::size_t>(d, CL_DEVICE_MAX_WORK_GROUP_SIZE);
+      info.host_unified_memory = device_value<cl_bool>(d, CL_DEVICE_HOST_UNIFIED_MEMORY) == CL_TRUE;
+      info.base_align_bytes = device_value<cl_uint>(d, CL_DEVICE_MEM_BASE_ADDR_ALIGN) / 8;
       info.platform_id = p;
       info.device_id = d;
       out.push_back(std::move(info));
@@ -310,6 +313,16 @@ Buffer Context::copy_of(const void* data, std::size_t bytes, cl_mem_flags flags)
   cl_int err = CL_SUCCESS;
   cl_mem m = clCreateBuffer(rt_->context, flags | CL_MEM_COPY_HOST_PTR, bytes, const_cast<void*>(data), &err);
   check(err, ("clCreateBuffer(" + std::to_string(bytes) + " bytes, copied)").c_str());
+  return Buffer(m, bytes);
+}
+
+Buffer Context::view_of(const void* data, std::size_t bytes) const {
+  const DeviceInfo& d = device();
+  const bool aligned = d.base_align_bytes > 0 && reinterpret_cast<std::uintptr_t>(data) % d.base_align_bytes == 0;
+  if (bytes == 0 || !d.host_unified_memory || !aligned) return copy_of(data, bytes, CL_MEM_READ_ONLY);
+  cl_int err = CL_SUCCESS;
+  cl_mem m = clCreateBuffer(rt_->context, CL_MEM_READ_ONLY | CL_MEM_USE_HOST_PTR, bytes, const_cast<void*>(data), &err);
+  check(err, ("clCreateBuffer(" + std::to_string(bytes) + " bytes, on the host's)").c_str());
   return Buffer(m, bytes);
 }
 

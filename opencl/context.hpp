@@ -28,6 +28,8 @@ struct DeviceInfo {
   std::uint32_t compute_units = 0;
   std::uint32_t sub_units = 0;  // a sub-device of device `index` with this many units (--device N:k); 0: the whole device
   std::size_t max_work_group = 0;
+  bool host_unified_memory = false;  // CL_DEVICE_HOST_UNIFIED_MEMORY: a CPU device, an integrated GPU
+  std::size_t base_align_bytes = 0;  // CL_DEVICE_MEM_BASE_ADDR_ALIGN, in bytes
   cl_platform_id platform_id = nullptr;
   cl_device_id device_id = nullptr;
 };
@@ -120,6 +122,10 @@ public:
   // A buffer holding a copy of bytes at data, made when the buffer is (CL_MEM_COPY_HOST_PTR):
   // no command, no wait; data may go as soon as this returns.
   Buffer copy_of(const void* data, std::size_t bytes, cl_mem_flags flags = CL_MEM_READ_WRITE) const;
+  // A read-only buffer on the host memory at data itself (CL_MEM_USE_HOST_PTR, no copy) when the
+  // device shares the host's memory and data is aligned to its base address alignment; else
+  // copy_of. data must stay unchanged and alive until the buffer is released.
+  Buffer view_of(const void* data, std::size_t bytes) const;
   template <class T>
   Buffer upload(const std::vector<T>& data, cl_mem_flags flags = CL_MEM_READ_WRITE) const {
     Buffer b = buffer(std::max<std::size_t>(1, data.size()) * sizeof(T), flags);

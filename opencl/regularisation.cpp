@@ -19,7 +19,9 @@ RegularisationWalk::RegularisationWalk(const Context& ctx, std::vector<float>& p
   const int none = 0;  // a mesh without edges still gets a buffer
   nb_ = nb.empty() ? ctx.copy_of(&none, sizeof none, CL_MEM_READ_ONLY)
                    : ctx.copy_of(nb.data(), nb.size() * sizeof(int), CL_MEM_READ_ONLY);
-  lattice_ = ctx.copy_of(density.values->data(), density.values->size() * sizeof(float), CL_MEM_READ_ONLY);
+  // In place on a CPU device: a copy of a CALB member's 6.9 MB lattice costs 2.7 ms of the
+  // calling thread (fresh pages and the copy).
+  lattice_ = ctx.view_of(density.values, density.floats * sizeof(float));
   const std::vector<float> steps(std::size_t(n_), p.initial_step);
   const std::vector<int> zeros(std::size_t(n_), 0);
   step_ = ctx.copy_of(steps.data(), steps.size() * sizeof(float));
@@ -85,7 +87,10 @@ cl_event RegularisationWalk::start() {
 }
 
 cl_event RegularisationWalk::advance() {
-  if (phase_ == Phase::Reading) phase_ = Phase::Done;
+  if (phase_ == Phase::Reading) {
+    phase_ = Phase::Done;
+    lattice_ = Buffer();  // no command reads it now: the density's values may go
+  }
   if (phase_ != Phase::Iterating) return nullptr;
   run_.frozen = std::size_t(std::accumulate(frozen_host_.begin(), frozen_host_.end(), 0L));
   if (run_.frozen == std::size_t(n_) || run_.iterations >= p_.iterations) return project_and_read();

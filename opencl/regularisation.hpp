@@ -8,7 +8,8 @@
 namespace surfdiff::ocl {
 
 struct PackedLattice {  // a (ρ, ∇ρ) lattice as the kernels see it
-  const std::vector<float>* values = nullptr;  // 4 floats per node, x fastest
+  const float* values = nullptr;  // 4 floats per node, x fastest
+  std::size_t floats = 0;
   float origin[3] = {0, 0, 0};
   float spacing = 1;
   int nx = 0, ny = 0, nz = 0;
@@ -38,8 +39,10 @@ RegularisationRun regularise(const Context& ctx, std::vector<float>& positions,
 // read), flush, and return the event to wait for before the next advance(). advance() returns
 // nullptr once the positions are back in `positions`; run() then gives the counts. The
 // commands are regularise's, so the positions are the same bit for bit. The buffers copy the
-// inputs when made (no blocking write): only positions, ctx and this object must outlive the
-// last event; one thread at a time may call it.
+// inputs when made (no blocking write), but for the density lattice on a device that shares the
+// host's memory, which it reads in place (Context::view_of) and releases when the positions are
+// back: positions, the density's values, ctx and this object must outlive the last event; one
+// thread at a time may call it.
 class RegularisationWalk {
 public:
   RegularisationWalk(const Context& ctx, std::vector<float>& positions, const std::vector<int>& nb_start,

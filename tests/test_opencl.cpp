@@ -1,6 +1,7 @@
 // The OpenCL runtime layer: device choice, error names, build logs, missing platforms.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -8,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "graph/pair_chain.hpp"
+#include "nodes/aligned_allocator.hpp"
 #include "opencl/context.hpp"
 #include "test_support.hpp"
 
@@ -71,6 +73,47 @@ TEST(OpenCL, KernelsRunAndProgramsAreCachedPerOptions) {
   auto other = ctx->fork();
   EXPECT_NE(other->queue(), ctx->queue());
   EXPECT_EQ(other->context(), ctx->context());
+}
+
+// A read-only view of host memory: in place (CL_MEM_USE_HOST_PTR at the host's own address) on
+// a device that shares the host's memory when the data is aligned as the device asks, a copy
+// otherwise; a kernel reads the same values either way.
+TEST(OpenCL, AViewOfHostMemoryIsInPlaceOnlyWhereTheDeviceSharesItAndTheDataIsAligned) {
+  auto ctx = ocl::Context::create("auto");
+  const ocl::DeviceInfo& d = ctx->device();
+  ASSERT_GT(d.base_align_bytes, 0u);
+  DeviceFloats aligned(4099);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(aligned.data()) % DeviceAlignedAllocator<float>::kAlignment, 0u);
+  for (std::size_t i = 0; i < aligned.size(); ++i) aligned[i] = float(i) * 0.5f;
+  const std::vector<float> expected(aligned.begin() + 1, aligned.end());
+  const char* src = "__kernel void twice(__global const float* a, __global float* b, int n) {"
+                    " int i = get_global_id(0); if (i >= n) return; b[i] = 2.0f * a[i]; }";
+  ocl::Kernel k = ctx->kernel_from_source("twice.cl", src, "twice");
+  const auto doubled = [&](const ocl::Buffer& in, std::size_t n) {
+    ocl::Buffer out = ctx->buffer(n * sizeof(float));
+    k.args(in, out, int(n));
+    ctx->launch(k, n, 64);
+    std::vector<float> r(n);
+    ctx->download(out, r);
+    return r;
+  };
+  const auto in_place = [](const ocl::Buffer& b, const void* at) {
+    cl_mem_flags flags = 0;
+    void* host = nullptr;
+    EXPECT_EQ(clGetMemObjectInfo(b.get(), CL_MEM_FLAGS, sizeof flags, &flags, nullptr), CL_SUCCESS);
+    EXPECT_EQ(clGetMemObjectInfo(b.get(), CL_MEM_HOST_PTR, sizeof host, &host, nullptr), CL_SUCCESS);
+    return (flags & CL_MEM_USE_HOST_PTR) != 0 && host == at;
+  };
+  const bool aligned_enough = DeviceAlignedAllocator<float>::kAlignment % d.base_align_bytes == 0;
+  const ocl::Buffer view = ctx->view_of(aligned.data(), aligned.size() * sizeof(float));
+  EXPECT_EQ(in_place(view, aligned.data()), d.host_unified_memory && aligned_enough);
+  const std::vector<float> r = doubled(view, aligned.size());
+  for (std::size_t i = 0; i < r.size(); ++i) ASSERT_EQ(r[i], 2.0f * aligned[i]) << i;
+  // One float in: 4 bytes off the alignment, so a copy on every device.
+  const ocl::Buffer off = ctx->view_of(aligned.data() + 1, expected.size() * sizeof(float));
+  EXPECT_FALSE(in_place(off, aligned.data() + 1));
+  const std::vector<float> r_off = doubled(off, expected.size());
+  for (std::size_t i = 0; i < r_off.size(); ++i) ASSERT_EQ(r_off[i], 2.0f * expected[i]) << i;
 }
 
 TEST(OpenCL, EveryShippedKernelBuilds) {
