@@ -123,6 +123,7 @@ AtomBricks brick_atoms(const std::vector<DensityAtom>& atoms, const Lattice& l, 
   const int bn[3] = {b.bnx, b.bny, b.bnz};
   // Pass 0 counts, pass 1 fills; both visit (atom, brick) in the same order.
   std::vector<int> count(bricks + 1, 0), fill;
+  std::vector<float> axis_d2[3];  // per axis, the squared distances of the atom to each brick's node range
   for (int pass = 0; pass < 2; ++pass) {
     for (std::size_t a = 0; a < atoms.size(); ++a) {
       const DensityAtom& at = atoms[a];
@@ -134,24 +135,28 @@ AtomBricks brick_atoms(const std::vector<DensityAtom>& atoms, const Lattice& l, 
       for (int ax = 0; ax < 3; ++ax) {
         lo[ax] = std::clamp(int(std::floor((c[ax] - reach) / edge[ax])) - 1, 0, bn[ax] - 1);
         hi[ax] = std::clamp(int(std::floor((c[ax] + reach) / edge[ax])) + 1, 0, bn[ax] - 1);
+        axis_d2[ax].resize(std::size_t(hi[ax] - lo[ax] + 1));
+        for (int t = lo[ax]; t <= hi[ax]; ++t) {
+          const float box_lo = float(t * kBrick[ax]) * h;
+          const float box_hi = float(t * kBrick[ax] + kBrick[ax] - 1) * h;
+          const float d = c[ax] < box_lo ? box_lo - c[ax] : (c[ax] > box_hi ? c[ax] - box_hi : 0.0f);
+          axis_d2[ax][std::size_t(t - lo[ax])] = d * d;
+        }
       }
+      // A margin of one spacing covers rounding in the node positions.
+      const float within2 = (reach + h) * (reach + h);
       for (int z = lo[2]; z <= hi[2]; ++z)
-        for (int y = lo[1]; y <= hi[1]; ++y)
+        for (int y = lo[1]; y <= hi[1]; ++y) {
+          const float dy2 = axis_d2[1][std::size_t(y - lo[1])], dz2 = axis_d2[2][std::size_t(z - lo[2])];
+          const std::size_t row = std::size_t(b.bnx) * (std::size_t(y) + std::size_t(b.bny) * z);
           for (int x = lo[0]; x <= hi[0]; ++x) {
-            const int idx[3] = {x, y, z};
-            float d2 = 0;  // squared distance from the atom to the brick's node box
-            for (int ax = 0; ax < 3; ++ax) {
-              const float box_lo = float(idx[ax] * kBrick[ax]) * h;
-              const float box_hi = float(idx[ax] * kBrick[ax] + kBrick[ax] - 1) * h;
-              const float d = c[ax] < box_lo ? box_lo - c[ax] : (c[ax] > box_hi ? c[ax] - box_hi : 0.0f);
-              d2 += d * d;
-            }
-            // A margin of one spacing covers rounding in the node positions.
-            if (d2 > (reach + h) * (reach + h)) continue;
-            const std::size_t brick = std::size_t(x) + std::size_t(b.bnx) * (std::size_t(y) + std::size_t(b.bny) * z);
+            // The squared distance from the atom to the brick's node box, summed x, y, z.
+            if ((axis_d2[0][std::size_t(x - lo[0])] + dy2) + dz2 > within2) continue;
+            const std::size_t brick = std::size_t(x) + row;
             if (pass == 0) ++count[brick + 1];
             else b.list[std::size_t(fill[brick]++)] = int(a);
           }
+        }
     }
     if (pass == 0) {
       for (std::size_t i = 1; i <= bricks; ++i) count[i] += count[i - 1];
