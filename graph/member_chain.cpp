@@ -1,5 +1,7 @@
 #include "graph/member_chain.hpp"
 
+#include <tbb/parallel_invoke.h>
+
 #include "graph/clock.hpp"
 #include "graph/point_parts.hpp"
 #include "nodes/error.hpp"
@@ -97,13 +99,17 @@ void member_surface(MemberDraft& d, const PairOptions& o) {
   }
   t0 = now_ms();
   m.density_max = density_bound(m.density.field.values);
-  // Without normals: the regularisation moves the vertices and makes them (finish_regularisation).
-  m.surface = marching_tetrahedra(m.density.field, {o.density.iso, false});
-  if (m.surface.mesh.triangles.empty())
-    throw InputError(m.structure.path, "the surface is empty at iso " + std::to_string(o.density.iso));
   RegularisationOptions ro = o.regularisation;
   ro.iso = o.density.iso;
-  d.regularisation = plan_regularisation(m.surface.mesh, m.density.field, ro);
+  // The surface and the regularisation's (ρ, ∇ρ) lattice at once, on two cores where a lone
+  // member has them (a CALB member at 1 Å: 3.0 and 1.1 ms). Without normals: the regularisation
+  // moves the vertices and makes them (finish_regularisation).
+  DeviceFloats packed;
+  tbb::parallel_invoke([&] { m.surface = marching_tetrahedra(m.density.field, {o.density.iso, false}); },
+                       [&] { packed = pack_for_regularisation(m.density.field); });
+  if (m.surface.mesh.triangles.empty())
+    throw InputError(m.structure.path, "the surface is empty at iso " + std::to_string(o.density.iso));
+  d.regularisation = plan_regularisation(m.surface.mesh, m.density.field, ro, std::move(packed));
   m.t_mesh = now_ms() - t0;
 }
 

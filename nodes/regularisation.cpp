@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <utility>
 
 #include "nodes/error.hpp"
 #include "opencl/regularisation.hpp"
@@ -139,13 +141,18 @@ int regularise_serial(std::vector<Vec3>& pos, const std::vector<int>& start,
 RegularisationReport finish_report(Mesh& mesh, const Lattice& l, const float* packed, float iso,
                                    RegularisationReport r) {
   mesh.normals.resize(mesh.positions.size());
-  const std::vector<Vec3> face_based = vertex_normals(mesh);
+  std::vector<std::size_t> flat;  // vertices where ρ has no gradient: the faces' normals (rare)
   for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
     float s[4];
     sample_packed(packed, l, mesh.positions[v], s);
     r.max_distance = std::max(r.max_distance, first_order_distance(s, iso));
     const Vec3 g(s[1], s[2], s[3]);
-    mesh.normals[v] = norm(g) > 1e-12f ? -normalized(g) : face_based[v];
+    if (norm(g) > 1e-12f) mesh.normals[v] = -normalized(g);
+    else flat.push_back(v);
+  }
+  if (!flat.empty()) {
+    const std::vector<Vec3> face_based = vertex_normals(mesh);
+    for (const std::size_t v : flat) mesh.normals[v] = face_based[v];
   }
   return r;
 }
@@ -160,13 +167,26 @@ float max_level_set_distance(const Mesh& mesh, const ScalarField& density, float
   return worst;
 }
 
+DeviceFloats pack_for_regularisation(const ScalarField& density) {
+  DeviceFloats packed(4 * density.values.size());
+  density.pack_with_gradient(packed.data());
+  return packed;
+}
+
 RegularisationPlan plan_regularisation(const Mesh& mesh, const ScalarField& density,
                                        const RegularisationOptions& o) {
   o.validate();
+  return plan_regularisation(mesh, density, o, pack_for_regularisation(density));
+}
+
+RegularisationPlan plan_regularisation(const Mesh& mesh, const ScalarField& density, const RegularisationOptions& o,
+                                       DeviceFloats packed) {
+  o.validate();
+  if (packed.size() != 4 * density.values.size())
+    throw std::invalid_argument("plan_regularisation: the packed lattice is not 4 floats a node of the density");
   RegularisationPlan plan;
   plan.options = o;
-  plan.packed.resize(4 * density.values.size());
-  density.pack_with_gradient(plan.packed.data());
+  plan.packed = std::move(packed);
   const Lattice& l = density.lattice;
   for (const Vec3& p : mesh.positions)
     plan.report.max_distance_before =

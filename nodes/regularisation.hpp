@@ -60,6 +60,11 @@ struct RegularisationPlan {
   }
 };
 RegularisationPlan plan_regularisation(const Mesh& mesh, const ScalarField& density, const RegularisationOptions& o);
+// The plan's (ρ, ∇ρ) lattice of the density, which needs no mesh: a caller may make it while the
+// surface is extracted and hand it to plan_regularisation (which checks its size).
+DeviceFloats pack_for_regularisation(const ScalarField& density);
+RegularisationPlan plan_regularisation(const Mesh& mesh, const ScalarField& density, const RegularisationOptions& o,
+                                       DeviceFloats packed);
 RegularisationReport finish_regularisation(Mesh& mesh, const ScalarField& density, RegularisationPlan& plan,
                                            const ocl::RegularisationRun& run);
 

@@ -113,3 +113,38 @@ TEST(Regularisation, PureSmoothingWithoutTheExternalForceLeavesTheLevelSet) {
   const RegularisationReport b = regularise(without, f.density.field, o, context().get());
   EXPECT_LT(a.max_distance, b.max_distance);
 }
+
+// Where ρ has no gradient, a vertex's normal is its faces' (area-weighted); elsewhere −∇ρ/|∇ρ|.
+// A density that is flat in one half of the box puts half the vertices of a mesh there.
+TEST(Regularisation, NormalsAreTheFacesWhereTheDensityIsFlatAndTheGradientsElsewhere) {
+  Fixture f = calb(2.0f);
+  ScalarField half = f.density.field;
+  const Lattice& l = half.lattice;
+  const int flat_from = l.nx / 2;
+  for (int k = 0; k < l.nz; ++k)
+    for (int j = 0; j < l.ny; ++j)
+      for (int i = flat_from - 1; i < l.nx; ++i) half.values[l.index(i, j, k)] = 0.25f;
+  Mesh mesh = f.surface.mesh;
+  RegularisationOptions o;
+  o.iterations = 0;  // normals only
+  o.projection_steps = 0;
+  regularise(mesh, half, o, context().get());
+  const std::vector<Vec3> faces = vertex_normals(mesh);
+  const std::vector<float> packed = half.packed_with_gradient();
+  std::size_t flat = 0, sloped = 0;
+  for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
+    float s[4];
+    sample_packed(packed, l, mesh.positions[v], s);
+    const Vec3 g(s[1], s[2], s[3]);
+    if (norm(g) > 1e-12f) {
+      ++sloped;
+      ASSERT_EQ(norm(mesh.normals[v] + normalized(g)), 0.0f) << v;
+    } else {
+      ++flat;
+      ASSERT_EQ(norm(mesh.normals[v] - faces[v]), 0.0f) << v;
+    }
+  }
+  std::printf("%zu vertices with a gradient, %zu on the flat half\n", sloped, flat);
+  EXPECT_GT(flat, mesh.positions.size() / 5);
+  EXPECT_GT(sloped, mesh.positions.size() / 5);
+}
