@@ -4,6 +4,8 @@
 #include <optional>
 #include <utility>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
 #include "graph/clock.hpp"
@@ -56,9 +58,20 @@ PairGeometry lattice_stage(const MemberProducts& S, const MemberProducts& T, con
   const RigidTransform& R = a.alignment.source_to_target;
   g.lattice = pair_lattice(T.density.field.lattice, S.atoms, R, o.density);
   check_voxel_budget(S, T, g.lattice, o);
-  g.density_T = embed(T.density.field, g.lattice);
-  g.density_S = resample(S.density.field, R, g.lattice);
-  g.active_T = embed_active_cells(T.density.field, T.surface.active, T.surface.iso, g.density_T, o.density.iso);
+  // T copied into place beside S resampled plane by plane, on the cores a lone pair has (CALB
+  // at 1 Å: 1.5 and 3.7 ms of CPU).
+  g.density_S.lattice = g.lattice;
+  g.density_S.values.resize(g.lattice.voxels());
+  tbb::parallel_invoke(
+      [&] {
+        g.density_T = embed(T.density.field, g.lattice);
+        g.active_T = embed_active_cells(T.density.field, T.surface.active, T.surface.iso, g.density_T, o.density.iso);
+      },
+      [&] {
+        tbb::parallel_for(tbb::blocked_range<int>(0, g.lattice.nz, 8), [&](const tbb::blocked_range<int>& planes) {
+          resample_planes(S.density.field, R, g.density_S, planes.begin(), planes.end());
+        });
+      });
   g.active_S = active_cells(g.density_S, o.density.iso);
   g.max_S = S.density_max, g.max_T = T.density_max;
   g.t_lattice = now_ms() - t0;

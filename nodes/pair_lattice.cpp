@@ -1,8 +1,8 @@
 #include "nodes/pair_lattice.hpp"
 
 #include <algorithm>
-#include <cstddef>
 #include <cmath>
+#include <cstddef>
 #include <stdexcept>
 
 namespace surfdiff {
@@ -109,6 +109,15 @@ ScalarField resample(const ScalarField& field, const RigidTransform& to_dest, co
   ScalarField out;
   out.lattice = dest;
   out.values.resize(dest.voxels());
+  resample_planes(field, to_dest, out, 0, dest.nz);
+  return out;
+}
+
+void resample_planes(const ScalarField& field, const RigidTransform& to_dest, ScalarField& out, int k_begin,
+                     int k_end) {
+  const Lattice& dest = out.lattice;
+  if (out.values.size() != dest.voxels()) throw std::invalid_argument("resample_planes: out is not sized to its lattice");
+  k_begin = std::max(k_begin, 0), k_end = std::min(k_end, dest.nz);
   const Lattice& l = field.lattice;
   const float(&r)[3][3] = to_dest.r;
   const std::size_t nx = std::size_t(dest.nx);
@@ -118,10 +127,10 @@ ScalarField resample(const ScalarField& field, const RigidTransform& to_dest, co
     ax[i] = r[0][0] * dx, ay[i] = r[0][1] * dx, az[i] = r[0][2] * dx;
   }
   const float top_x = float(l.nx - 1), top_y = float(l.ny - 1), top_z = float(l.nz - 1);
-  float* o = out.values.data();
-  for (int k = 0; k < dest.nz; ++k) {
+  for (int k = k_begin; k < k_end; ++k) {
     const float dz = (dest.origin.z + float(k) * dest.spacing) - to_dest.t.z;
     const float zx = r[2][0] * dz, zy = r[2][1] * dz, zz = r[2][2] * dz;
+    float* o = out.values.data() + dest.index(0, 0, k);
     for (int j = 0; j < dest.ny; ++j, o += nx) {
       const float dy = (dest.origin.y + float(j) * dest.spacing) - to_dest.t.y;
       const float yx = r[1][0] * dy, yy = r[1][1] * dy, yz = r[1][2] * dy;
@@ -137,7 +146,6 @@ ScalarField resample(const ScalarField& field, const RigidTransform& to_dest, co
       }
     }
   }
-  return out;
 }
 
 }  // namespace surfdiff

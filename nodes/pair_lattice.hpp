@@ -30,5 +30,10 @@ std::vector<std::uint8_t> embed_active_cells(const ScalarField& field, const std
 // `field` (in its own frame) seen in the frame that `to_dest` maps it to: each node x of
 // `dest` gets field(to_dest⁻¹(x)) by trilinear interpolation, zero outside field's box.
 ScalarField resample(const ScalarField& field, const RigidTransform& to_dest, const Lattice& dest);
+// resample's planes k_begin … k_end − 1 of out (out.values sized to out.lattice, the dest), so
+// that a caller may fill the planes on several threads; every node is computed alone, so the
+// values do not depend on how the planes are split.
+void resample_planes(const ScalarField& field, const RigidTransform& to_dest, ScalarField& out, int k_begin,
+                     int k_end);
 
 }  // namespace surfdiff

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include "nodes/lattice.hpp"
@@ -78,6 +79,18 @@ TEST(ScalarField, ResampleEqualsTheNodeByNodeSampleBitForBit) {
   EXPECT_EQ(differ, 0u);
   EXPECT_GT(inside, dest.voxels() / 10);
   EXPECT_LT(inside, dest.voxels());
+  // Planes filled in slabs of any size, in any order, give the same field; ranges beyond the
+  // lattice are cut to it, and an output not sized to its lattice is refused.
+  for (int slab : {1, 3, 8, dest.nz + 5}) {
+    ScalarField part;
+    part.lattice = dest;
+    part.values.assign(dest.voxels(), -1.0f);
+    for (int k = (dest.nz - 1) / slab * slab; k >= 0; k -= slab) resample_planes(f, R, part, k, k + slab);
+    EXPECT_EQ(std::memcmp(part.values.data(), out.values.data(), out.values.size() * sizeof(float)), 0) << slab;
+  }
+  ScalarField wrong;
+  wrong.lattice = dest;
+  EXPECT_THROW(resample_planes(f, R, wrong, 0, 1), std::invalid_argument);
 }
 
 // in_active_cell against its definition with std::floor, node by node over a lattice with one
