@@ -45,7 +45,7 @@ struct MemberFlow {
 // The walkways (GVF and reach density per node) of a pair on its device: made by map, used by
 // map and refine, freed when the pair leaves its device.
 struct PairWalkways {
-  ocl::Buffer onto_T, back_to_S;
+  std::shared_ptr<const ocl::Buffer> onto_T, back_to_S;
 };
 
 // A refinement level on its way: split, then (walked) both walks' paths.

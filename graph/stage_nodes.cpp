@@ -104,6 +104,15 @@ std::vector<Step> pair_steps(std::shared_ptr<const PairOptions> o, bool member_t
   };
 }
 
+// The pair's two walkways on ctx: the GVF's own, which it packed from g's densities, when it ran
+// on ctx's OpenCL context; else made here from the field.
+PairWalkways pair_walkways(const ocl::Context& ctx, const GvfField& field, const PairGeometry& g) {
+  if (field.walkway_target && field.walkway_source && ctx.shares(*field.walkway_target))
+    return {field.walkway_target, field.walkway_source};
+  return {std::make_shared<const ocl::Buffer>(device_walkway(ctx, field, g.density_T)),
+          std::make_shared<const ocl::Buffer>(device_walkway(ctx, field, g.density_S))};
+}
+
 // Starts the walk of start on reach's walkway; then(paths) runs on the completion thread.
 void start_walk(CompletionThread& completion, const ocl::Context& ctx, const ocl::Buffer& walkway,
                 std::shared_ptr<const std::vector<Vec3>> start, const PairField& f, const ScalarField& reach,
@@ -288,11 +297,10 @@ void PairStageNodes::map_body(const PairFlow& in, AsyncNode::gateway_type& gatew
     const PairField& f = *p.field;
     const double t0 = now_ms();
     auto m = std::make_shared<PairMapping>(map_start(*p.source, *p.alignment));
-    p.walkways = std::make_shared<const PairWalkways>(
-        PairWalkways{device_walkway(ctx, f.gvf, g.density_T), device_walkway(ctx, f.gvf, g.density_S)});
+    p.walkways = std::make_shared<const PairWalkways>(pair_walkways(ctx, f.gvf, g));
     auto start = std::make_shared<const std::vector<Vec3>>(m->source_in_T);
     start_walk(
-        completion_, ctx, p.walkways->onto_T, start, f, g.density_T, mapping_options(*options_, g.max_T),
+        completion_, ctx, *p.walkways->onto_T, start, f, g.density_T, mapping_options(*options_, g.max_T),
         [p, m, t0, finish](VertexPaths paths) {
           map_finish(*m, std::move(paths));
           m->t_map = now_ms() - t0;
@@ -355,7 +363,7 @@ void PairStageNodes::refine_walks_body(const PairFlow& in, AsyncNode::gateway_ty
     };
     auto back = [this, &ctx, p, walks, back_to_S, t0, finish, fail](VertexPaths onto) {
       walks->onto_T = std::move(onto);
-      start_walk(completion_, ctx, p.walkways->back_to_S,
+      start_walk(completion_, ctx, *p.walkways->back_to_S,
                  std::make_shared<const std::vector<Vec3>>(walks->onto_T.position), *p.field, p.geometry->density_S,
                  back_to_S,
                  [p, walks, t0, finish](VertexPaths paths) {
@@ -368,7 +376,7 @@ void PairStageNodes::refine_walks_body(const PairFlow& in, AsyncNode::gateway_ty
                  },
                  fail);
     };
-    start_walk(completion_, ctx, p.walkways->onto_T, std::make_shared<const std::vector<Vec3>>(walks->level.midpoints),
+    start_walk(completion_, ctx, *p.walkways->onto_T, std::make_shared<const std::vector<Vec3>>(walks->level.midpoints),
                *p.field, p.geometry->density_T, onto_T, back, fail);
   });
 }

@@ -123,6 +123,16 @@ void ScalarField::pack_with_gradient(float* out) const {
     }
 }
 
+std::uint64_t content_hash(const float* f, std::size_t n) {
+  std::uint64_t h[4] = {1469598103934665603ull, 1099511628211ull, 7809847782465536322ull, 2ull};
+  const std::uint32_t* u = reinterpret_cast<const std::uint32_t*>(f);
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4)
+    for (int l = 0; l < 4; ++l) h[l] = (h[l] ^ u[i + std::size_t(l)]) * 1099511628211ull;
+  for (; i < n; ++i) h[0] = (h[0] ^ u[i]) * 1099511628211ull;
+  return h[0] ^ (h[1] * 31) ^ (h[2] * 961) ^ (h[3] * 29791) ^ n;
+}
+
 bool ScalarField::contains(const Vec3& p) const {
   const Vec3 u = lattice.to_lattice(p);
   return u.x >= 0 && u.y >= 0 && u.z >= 0 && u.x <= lattice.nx - 1 && u.y <= lattice.ny - 1 &&

@@ -64,6 +64,10 @@ struct ScalarField {
   bool contains(const Vec3& p) const;
 };
 
+// A 64-bit FNV-1a-style hash of n floats' bits, four lanes at a time (memory-bound), by which a
+// field is recognised by its content, not by its address.
+std::uint64_t content_hash(const float* f, std::size_t n);
+
 // Trilinear sample of a packed (value, ∂x, ∂y, ∂z) lattice at world position p, clamped like
 // ScalarField::sample; the same arithmetic as sample_packed() in the OpenCL kernels.
 void sample_packed(const float* packed, const Lattice& lattice, const Vec3& p, float out[4]);

@@ -65,17 +65,6 @@ std::vector<float> pack_walkway(const GvfField& field, const ScalarField& reach)
   return w;
 }
 
-// 64-bit FNV-1a-style hash of a float array's bits, four lanes at a time (memory-bound).
-std::uint64_t content_hash(const float* f, std::size_t n) {
-  std::uint64_t h[4] = {1469598103934665603ull, 1099511628211ull, 7809847782465536322ull, 2ull};
-  const std::uint32_t* u = reinterpret_cast<const std::uint32_t*>(f);
-  std::size_t i = 0;
-  for (; i + 4 <= n; i += 4)
-    for (int l = 0; l < 4; ++l) h[l] = (h[l] ^ u[i + std::size_t(l)]) * 1099511628211ull;
-  for (; i < n; ++i) h[0] = (h[0] ^ u[i]) * 1099511628211ull;
-  return h[0] ^ (h[1] * 31) ^ (h[2] * 961) ^ (h[3] * 29791) ^ n;
-}
-
 // The device walkways of the last fields this thread mapped on: a pair maps S onto T and
 // backtracks refined vertices with the same field several times, so the walkway is built once
 // per (field, reach density, context) instead of once per call. A field computed on this
@@ -95,16 +84,24 @@ struct WalkwayCache {
   Entry entries[2];
   int next = 0;
 
-  static bool on_context(const ocl::Buffer& b, const ocl::Context& ctx) {
-    cl_context c = nullptr;
-    return clGetMemObjectInfo(b.get(), CL_MEM_CONTEXT, sizeof(c), &c, nullptr) == CL_SUCCESS &&
-           c == ctx.context();
+  static bool on_context(const ocl::Buffer& b, const ocl::Context& ctx) { return ctx.shares(b); }
+
+  // The field's own walkway for this reach density (its S's or T's, by content hash), when the
+  // GVF left them on ctx's context; null otherwise.
+  static const ocl::Buffer* own_walkway(const ocl::Context& ctx, const GvfField& field, const ScalarField& reach,
+                                        std::uint64_t reach_hash) {
+    if (!field.walkway_target || !field.walkway_source || !on_context(*field.walkway_target, ctx)) return nullptr;
+    if (reach.values.size() != field.lattice.voxels()) return nullptr;
+    if (reach_hash == field.target_hash) return field.walkway_target.get();
+    if (reach_hash == field.source_hash) return field.walkway_source.get();
+    return nullptr;
   }
 
   const ocl::Buffer& get(const ocl::Context& ctx, const GvfField& field, const ScalarField& reach) {
+    const std::uint64_t rh = content_hash(reach.values.data(), reach.values.size());
+    if (const ocl::Buffer* own = own_walkway(ctx, field, reach, rh)) return *own;
     const bool on_device = field.device && on_context(*field.device, ctx);
     const std::uint64_t fh = on_device ? 0 : content_hash(field.v.data(), field.v.size());
-    const std::uint64_t rh = content_hash(reach.values.data(), reach.values.size());
     for (Entry& e : entries) {
       if (e.context != ctx.context() || e.reach_hash != rh || e.nodes != reach.values.size()) continue;
       if (on_device ? e.device_field.lock() == field.device : (e.device_field.expired() && e.field_hash == fh))
@@ -278,7 +275,7 @@ void check_walk_inputs(const std::vector<Vec3>& start, const GvfField& field, co
   const Lattice& l = reach_density.lattice;
   if (!(field.lattice == l))
     throw std::invalid_argument("deform_onto: the GVF field and the reach density must share one lattice");
-  const bool device_only = field.v.empty() && field.device;  // enqueue_two_way_gvf without a host copy
+  const bool device_only = field.v.empty() && (field.device || field.walkway_target);  // no host copy
   if ((!device_only && field.v.size() != 4 * l.voxels()) || reach_density.values.size() != l.voxels())
     throw std::invalid_argument("deform_onto: field or density size does not match its lattice");
   if (!(l.spacing > 0.0f)) throw std::invalid_argument("deform_onto: lattice spacing must be > 0");

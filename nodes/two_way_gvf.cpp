@@ -184,6 +184,18 @@ void set_counters(GvfField& out, const ocl::GvfRun& run) {
 
 }  // namespace
 
+namespace {
+
+void set_walkways(GvfField& out, ocl::GvfWalkways walkways, const ScalarField& density_source,
+                  const ScalarField& density_target) {
+  out.walkway_source = std::make_shared<ocl::Buffer>(std::move(walkways.source));
+  out.walkway_target = std::make_shared<ocl::Buffer>(std::move(walkways.target));
+  out.source_hash = content_hash(density_source.values.data(), density_source.values.size());
+  out.target_hash = content_hash(density_target.values.data(), density_target.values.size());
+}
+
+}  // namespace
+
 GvfField two_way_gvf(const ScalarField& density_source, const std::vector<std::uint8_t>& active_source,
                      const ScalarField& density_target, const std::vector<std::uint8_t>& active_target,
                      const GvfOptions& options, const ocl::Context* ctx) {
@@ -201,10 +213,12 @@ GvfField two_way_gvf(const ScalarField& density_source, const std::vector<std::u
   const ocl::GvfSchedule schedule{options.iterations, options.dt, options.tolerance,
                                   options.check_every};
   auto field = std::make_shared<ocl::Buffer>();
-  const ocl::GvfRun run = ocl::gvf_on_device(*ctx, grid, in, schedule, *field);
+  ocl::GvfWalkways walkways;
+  const ocl::GvfRun run = ocl::gvf_on_device(*ctx, grid, in, schedule, *field, &walkways);
   out.v.assign(l.voxels() * 4, 0.0f);
   ctx->download(*field, out.v);
   out.device = std::move(field);
+  set_walkways(out, std::move(walkways), density_source, density_target);
   set_counters(out, run);
   return out;
 }
@@ -226,14 +240,18 @@ std::unique_ptr<GvfPending> enqueue_two_way_gvf(const ScalarField& density_sourc
   const ocl::GvfInput in{density_source.values.data(), active_source.data(),
                          density_target.values.data(), active_target.data()};
   const ocl::GvfSchedule schedule{options.iterations, options.dt, options.tolerance, options.check_every};
-  p->commands = ocl::gvf_enqueue(ctx, grid, in, schedule, p->field.v, host_copy);
+  p->commands = ocl::gvf_enqueue(ctx, grid, in, schedule, p->field.v, host_copy, true);
+  p->field.source_hash = content_hash(density_source.values.data(), density_source.values.size());
+  p->field.target_hash = content_hash(density_target.values.data(), density_target.values.size());
   return p;
 }
 
 GvfField finish_two_way_gvf(GvfPending& pending) {
   GvfField out = std::move(pending.field);
   set_counters(out, pending.commands->run());
-  out.device = std::make_shared<ocl::Buffer>(std::move(pending.commands->field));
+  if (pending.commands->field.get()) out.device = std::make_shared<ocl::Buffer>(std::move(pending.commands->field));
+  out.walkway_source = std::make_shared<ocl::Buffer>(std::move(pending.commands->walkways.source));
+  out.walkway_target = std::make_shared<ocl::Buffer>(std::move(pending.commands->walkways.target));
   return out;
 }
 

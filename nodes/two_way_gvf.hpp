@@ -36,9 +36,15 @@ struct GvfField {
   // Empty when enqueue_two_way_gvf ran without a host copy: the field is then only in `device`
   // (and sample(), at() and b() must not be called).
   std::vector<float> v;
-  // When computed with OpenCL: the same v in a device buffer of that context (one float4 per
-  // node), which the mapping packs its walkways from without a host round trip. Null otherwise.
+  // When computed with OpenCL and copied to the host: the same v in a device buffer of that
+  // context (one float4 per node). Null otherwise.
   std::shared_ptr<const ocl::Buffer> device;
+  // When computed with OpenCL: the mapping's walkways in that context, (vx, vy, vz, ρ_S) and
+  // (vx, vy, vz, ρ_T) per node (ocl::GvfWalkways), and the content hashes (content_hash) of the
+  // two densities, by which deform_onto recognises its reach density as S's or T's. Null and 0
+  // otherwise.
+  std::shared_ptr<const ocl::Buffer> walkway_source, walkway_target;
+  std::uint64_t source_hash = 0, target_hash = 0;
   int iterations = 0;   // iterations actually run
   float residual = 0;   // max |v_new − v| over nodes in the last iteration (0 if none ran)
   // Nodes in the border region of S, of T (each counting the shared ones) and of both.
@@ -67,9 +73,9 @@ GvfField two_way_gvf(const ScalarField& density_source, const std::vector<std::u
 // two_way_gvf on ctx's device, enqueued and flushed, not waited for: a device stage returns at
 // once and finishes when commands->done has completed (its host memory: the inputs, which must
 // outlive that event, and field.v). Needs options.tolerance == 0 (a fixed iteration count).
-// host_copy = false leaves field.v empty: the field is then only in field.device, which the
-// mapping walks on from any context sharing that buffer's OpenCL context (deform_onto refuses it
-// elsewhere, and without a context).
+// host_copy = false leaves field.v empty and field.device null: the field is then only in its
+// walkways, which the mapping walks on from any context sharing their OpenCL context
+// (deform_onto refuses it elsewhere, and without a context).
 struct GvfPending {
   GvfPending();
   ~GvfPending();

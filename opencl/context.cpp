@@ -326,6 +326,12 @@ Buffer Context::view_of(const void* data, std::size_t bytes) const {
   return Buffer(m, bytes);
 }
 
+bool Context::shares(const Buffer& b) const {
+  cl_context c = nullptr;
+  return b.get() && clGetMemObjectInfo(b.get(), CL_MEM_CONTEXT, sizeof c, &c, nullptr) == CL_SUCCESS &&
+         c == rt_->context;
+}
+
 void Context::write(const Buffer& b, const void* data, std::size_t bytes, std::size_t offset) const {
   note_blocking_wait();
   check(clEnqueueWriteBuffer(queue_, b.get(), CL_TRUE, offset, bytes, data, 0, nullptr, nullptr),

@@ -126,6 +126,8 @@ public:
   // device shares the host's memory and data is aligned to its base address alignment; else
   // copy_of. data must stay unchanged and alive until the buffer is released.
   Buffer view_of(const void* data, std::size_t bytes) const;
+  // Whether b belongs to this context's cl_context (every fork of it shares its buffers).
+  bool shares(const Buffer& b) const;
   template <class T>
   Buffer upload(const std::vector<T>& data, cl_mem_flags flags = CL_MEM_READ_WRITE) const {
     Buffer b = buffer(std::max<std::size_t>(1, data.size()) * sizeof(T), flags);

@@ -51,6 +51,8 @@ public:
   void iterations(const GvfSchedule& schedule, GvfRun& run, cl_uint* bits);
   // v packed into field (one float4 per node).
   void pack(Buffer& field) const;
+  // The two walkways from v and the density inputs (border_forces keeps them for this).
+  void pack_walkways(GvfWalkways& w) const;
 
 private:
   Buffer planes() const;
@@ -69,7 +71,7 @@ private:
   GvfGrid grid_;
   bool blocking_;
   std::size_t nodes_, local_, launched_ = 0, plane_ = 0, pad_ = 0, stride_ = 0;
-  Buffer v_, flags_;
+  Buffer v_, flags_, density_source_, density_target_;
 };
 
 Buffer GvfCommands::wake() const {
@@ -131,8 +133,10 @@ Buffer GvfCommands::padded_upload(const void* data, std::size_t element) const {
 void GvfCommands::border_forces(const GvfInput& in, cl_uint* c) {
   v_ = planes();
   flags_ = ctx_.buffer(launched_ + 16);  // gvf_distance_x reads a row's last 16 at once
-  const Buffer ds = padded_upload(in.density_source, sizeof(float));
-  const Buffer dt = padded_upload(in.density_target, sizeof(float));
+  density_source_ = padded_upload(in.density_source, sizeof(float));
+  density_target_ = padded_upload(in.density_target, sizeof(float));
+  const Buffer& ds = density_source_;
+  const Buffer& dt = density_target_;
   const Buffer as = padded_upload(in.active_source, 1);
   const Buffer at = padded_upload(in.active_target, 1);
   // Neighbour bits of the nodes; the entries past the end: fixed, no neighbours.
@@ -199,10 +203,18 @@ void GvfCommands::pack(Buffer& field) const {
   ctx_.launch(pack, nodes_, 64);
 }
 
+void GvfCommands::pack_walkways(GvfWalkways& w) const {
+  if (!w.source.get()) w.source = ctx_.buffer(nodes_ * 4 * sizeof(float));
+  if (!w.target.get()) w.target = ctx_.buffer(nodes_ * 4 * sizeof(float));
+  Kernel pack = ctx_.kernel("gvf.cl", "gvf_pack_walkways");
+  pack.args(v_, cl_int(pad_), cl_int(stride_), cl_uint(nodes_), density_source_, density_target_, w.source, w.target);
+  ctx_.launch(pack, nodes_, 64);
+}
+
 }  // namespace
 
 GvfRun gvf_on_device(const Context& ctx, const GvfGrid& grid, const GvfInput& in,
-                     const GvfSchedule& schedule, Buffer& field) {
+                     const GvfSchedule& schedule, Buffer& field, GvfWalkways* walkways) {
   GvfRun run;
   field = ctx.buffer(std::max<std::size_t>(1, grid.nodes()) * 4 * sizeof(float));
   if (grid.nodes() == 0) return run;
@@ -213,6 +225,7 @@ GvfRun gvf_on_device(const Context& ctx, const GvfGrid& grid, const GvfInput& in
   cl_uint bits = 0;
   commands.iterations(schedule, run, &bits);
   commands.pack(field);
+  if (walkways) commands.pack_walkways(*walkways);
   return run;
 }
 
@@ -237,18 +250,23 @@ GvfRun GvfEnqueued::run() const {
 }
 
 std::unique_ptr<GvfEnqueued> gvf_enqueue(const Context& ctx, const GvfGrid& grid, const GvfInput& in,
-                                         const GvfSchedule& schedule, std::vector<float>& v, bool read_back) {
+                                         const GvfSchedule& schedule, std::vector<float>& v, bool read_back,
+                                         bool walkways) {
   if (schedule.tolerance > 0.0f)
     throw Error("gvf_enqueue: an early stop (tolerance > 0) needs the residual on the host; use gvf_on_device");
   auto e = std::make_unique<GvfEnqueued>();
-  e->field = ctx.buffer(std::max<std::size_t>(1, grid.nodes()) * 4 * sizeof(float));
+  const bool field = read_back || !walkways;
+  const std::size_t bytes = std::max<std::size_t>(1, grid.nodes()) * 4 * sizeof(float);
+  if (field) e->field = ctx.buffer(bytes);
+  if (walkways) e->walkways.source = ctx.buffer(bytes), e->walkways.target = ctx.buffer(bytes);
   v.clear();
   if (read_back) v.assign(grid.nodes() * 4, 0.0f);
   if (grid.nodes() > 0) {
     GvfCommands commands(ctx, grid, false);
     commands.border_forces(in, e->counts);
     commands.iterations(schedule, e->counted, &e->residual_bits);
-    commands.pack(e->field);
+    if (field) commands.pack(e->field);
+    if (walkways) commands.pack_walkways(e->walkways);
   }
   if (v.empty())
     check(clEnqueueMarkerWithWaitList(ctx.queue(), 0, nullptr, &e->done), "clEnqueueMarkerWithWaitList");

@@ -42,10 +42,18 @@ struct GvfRun {
   double iterations_ms = 0;
 };
 
+// The mapping's walkways on the device, one float4 per node: (vx, vy, vz, ρ) with ρ the
+// source's density (backtracking toward S) or the target's (mapping onto T), packed from the
+// GVF's own buffers (kernels/mapping.cl's layout).
+struct GvfWalkways {
+  Buffer source, target;
+};
+
 // Runs the whole GVF on the device and leaves v (one float4 per node: vx, vy, vz, b) in
-// `field`, a device buffer of nodes()·16 bytes, for kernels that sample it next.
+// `field`, a device buffer of nodes()·16 bytes, for kernels that sample it next; with
+// walkways, also the two walkways.
 GvfRun gvf_on_device(const Context& ctx, const GvfGrid& grid, const GvfInput& in,
-                     const GvfSchedule& schedule, Buffer& field);
+                     const GvfSchedule& schedule, Buffer& field, GvfWalkways* walkways = nullptr);
 
 // gvf_on_device, then the field read back into v (4 floats per node).
 GvfRun gvf(const Context& ctx, const GvfGrid& grid, const GvfInput& in,
@@ -59,7 +67,8 @@ struct GvfEnqueued {
   GvfEnqueued& operator=(const GvfEnqueued&) = delete;
   ~GvfEnqueued();
   cl_event done = nullptr;
-  Buffer field;
+  Buffer field;           // none when neither read back nor asked for (walkways instead)
+  GvfWalkways walkways;   // when asked for
   cl_uint counts[3] = {0, 0, 0};
   cl_uint residual_bits = 0;
   GvfRun counted;   // what is known when enqueued (iterations)
@@ -69,9 +78,10 @@ struct GvfEnqueued {
 // gvf's commands, in gvf_on_device's order, without one blocking call: the inputs' host memory
 // and v must stay valid until `done` completes. A fixed iteration count only: a schedule with a
 // tolerance (an early stop decided on the host) throws Error. read_back = false leaves v empty
-// and the field only in `field` (no 16 bytes per node copied to the host).
+// and the field only in `field` (no 16 bytes per node copied to the host). walkways = true packs
+// the two walkways too, and then without read_back no `field` at all (nothing else needs it).
 std::unique_ptr<GvfEnqueued> gvf_enqueue(const Context& ctx, const GvfGrid& grid, const GvfInput& in,
                                          const GvfSchedule& schedule, std::vector<float>& v,
-                                         bool read_back = true);
+                                         bool read_back = true, bool walkways = false);
 
 }  // namespace surfdiff::ocl

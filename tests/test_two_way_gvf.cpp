@@ -304,19 +304,39 @@ TEST(TwoWayGvf, EnqueuedWithoutAHostCopyTheDeviceFieldWalksTheSame) {
   const GvfField with = finish(true), without = finish(false);
   ASSERT_EQ(with.v.size(), 4 * p.source.lattice.voxels());
   EXPECT_TRUE(without.v.empty());
-  ASSERT_TRUE(without.device);
+  EXPECT_FALSE(without.device);  // only the walkways: nothing reads the plain field
+  ASSERT_TRUE(without.walkway_source && without.walkway_target);
   EXPECT_EQ(with.residual, without.residual);
+  // Each walkway is (v, ρ) of its density, bit for bit what packing the host copy gives.
+  for (const bool onto_target : {true, false}) {
+    const ScalarField& reach = onto_target ? p.target : p.source;
+    for (const GvfField* f : {&with, &without}) {
+      std::vector<float> got(4 * reach.values.size());
+      opencl()->download(onto_target ? *f->walkway_target : *f->walkway_source, got);
+      std::vector<float> want(got.size());
+      for (std::size_t n = 0; n < reach.values.size(); ++n) {
+        for (int a = 0; a < 3; ++a) want[4 * n + std::size_t(a)] = with.v[4 * n + std::size_t(a)];
+        want[4 * n + 3] = reach.values[n];
+      }
+      EXPECT_EQ(std::memcmp(got.data(), want.data(), got.size() * sizeof(float)), 0) << onto_target;
+    }
+  }
   // Start points: every 7th node of the lattice (many cross the target's surface on the way).
   std::vector<Vec3> start;
   const Lattice& l = p.source.lattice;
   for (std::size_t n = 0; n < l.voxels(); n += 7)
     start.push_back(l.node(int(n % l.nx), int(n / l.nx % l.ny), int(n / (std::size_t(l.nx) * l.ny))));
-  const VertexPaths a = deform_onto(start, with, p.target, MappingOptions{}, opencl());
-  const VertexPaths b = deform_onto(start, without, p.target, MappingOptions{}, opencl());
-  ASSERT_EQ(a.position.size(), b.position.size());
-  EXPECT_EQ(std::memcmp(a.position.data(), b.position.data(), a.position.size() * sizeof(Vec3)), 0);
-  EXPECT_EQ(std::memcmp(a.g.data(), b.g.data(), a.g.size() * sizeof(float)), 0);
-  EXPECT_GT(a.converged.size(), 0u);
+  // Onto T and back toward S (the backtracking's reach): the same paths as on the host.
+  for (const ScalarField* reach : {&p.target, &p.source}) {
+    const VertexPaths a = deform_onto(start, with, *reach, MappingOptions{}, opencl());
+    const VertexPaths b = deform_onto(start, without, *reach, MappingOptions{}, opencl());
+    const VertexPaths h = deform_onto(start, with, *reach, MappingOptions{}, nullptr);
+    ASSERT_EQ(a.position.size(), b.position.size());
+    EXPECT_EQ(std::memcmp(a.position.data(), b.position.data(), a.position.size() * sizeof(Vec3)), 0);
+    EXPECT_EQ(std::memcmp(a.g.data(), b.g.data(), a.g.size() * sizeof(float)), 0);
+    EXPECT_EQ(std::memcmp(a.position.data(), h.position.data(), a.position.size() * sizeof(Vec3)), 0);
+    EXPECT_GT(a.converged.size(), 0u);
+  }
   try {
     deform_onto(start, without, p.target, MappingOptions{}, nullptr);
     ADD_FAILURE() << "a walk on the host needs the host copy";

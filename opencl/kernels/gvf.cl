@@ -376,3 +376,17 @@ __kernel void gvf_pack(__global const float* v, __global const uchar* flags, int
   field[n] = (float4)(v[pad + n], v[stride + pad + n], v[2 * stride + pad + n],
                       (flags[n] & GVF_FIXED) ? 1.0f : 0.0f);
 }
+
+// The mapping's two walkways straight from the planes, one float4 per node: (vx, vy, vz, ρ_S)
+// for backtracking toward S and (vx, vy, vz, ρ_T) for mapping onto T, ρ from the GVF's own
+// padded density inputs (node n at pad + n, as in the planes); the same values as gvf_pack
+// followed by map_pack (kernels/mapping.cl) with each density, in one pass.
+__kernel void gvf_pack_walkways(__global const float* v, int pad, int stride, uint nodes,
+                                __global const float* density_source, __global const float* density_target,
+                                __global float4* walkway_source, __global float4* walkway_target) {
+  const uint n = get_global_id(0);
+  if (n >= nodes) return;
+  const float vx = v[pad + n], vy = v[stride + pad + n], vz = v[2 * stride + pad + n];
+  walkway_source[n] = (float4)(vx, vy, vz, density_source[pad + n]);
+  walkway_target[n] = (float4)(vx, vy, vz, density_target[pad + n]);
+}
