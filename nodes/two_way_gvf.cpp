@@ -182,10 +182,6 @@ void set_counters(GvfField& out, const ocl::GvfRun& run) {
   out.border_both = run.border_both;
 }
 
-}  // namespace
-
-namespace {
-
 void set_walkways(GvfField& out, ocl::GvfWalkways walkways, const ScalarField& density_source,
                   const ScalarField& density_target) {
   out.walkway_source = std::make_shared<ocl::Buffer>(std::move(walkways.source));
