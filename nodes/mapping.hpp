@@ -88,8 +88,10 @@ struct DeviceWalk {
 // The walk's inputs as the kernels take them; checks as deform_onto does.
 DeviceWalk device_walk(const std::vector<Vec3>& start, const GvfField& field, const ScalarField& reach_density,
                        const MappingOptions& options);
-// The walkway buffer (v and ρ_reach per node) on ctx, made without a blocking call: packed by
+// A new walkway buffer (v and ρ_reach per node) on ctx, made without a blocking call: packed by
 // a kernel from field.device when the field is on ctx's context, else packed here and copied.
+// (The walkways a GVF leaves on the device, GvfField::walkway_source and walkway_target, need no
+// packing: deform_onto walks on them when its reach is S's or T's density, and so does graph/.)
 ocl::Buffer device_walkway(const ocl::Context& ctx, const GvfField& field, const ScalarField& reach_density);
 // The paths from the kernels' end state (start: the walk's start points).
 VertexPaths paths_from_run(const std::vector<Vec3>& start, const ocl::MapRun& run);
