@@ -52,11 +52,14 @@ __attribute__((always_inline)) inline float4 sample(__global const float4* f, fl
   locate(ux, nx, &i, &fx);
   locate(uy, ny, &j, &fy);
   locate(uz, nz, &k, &fz);
-  const int i1 = min(i + 1, nx - 1), j1 = min(j + 1, ny - 1), k1 = min(k + 1, nz - 1);
-  const float4 c00 = f[node(i, j, k, nx, ny)] * (1.0f - fx) + f[node(i1, j, k, nx, ny)] * fx;
-  const float4 c10 = f[node(i, j1, k, nx, ny)] * (1.0f - fx) + f[node(i1, j1, k, nx, ny)] * fx;
-  const float4 c01 = f[node(i, j, k1, nx, ny)] * (1.0f - fx) + f[node(i1, j, k1, nx, ny)] * fx;
-  const float4 c11 = f[node(i, j1, k1, nx, ny)] * (1.0f - fx) + f[node(i1, j1, k1, nx, ny)] * fx;
+  // The corners as offsets from (i, j, k): one node on along each axis of two or more nodes
+  // (locate keeps the cell inside), none along an axis of one.
+  const __global float4* c = f + node(i, j, k, nx, ny);
+  const size_t di = nx > 1 ? 1 : 0, dj = ny > 1 ? (size_t)nx : 0, dk = nz > 1 ? (size_t)nx * (size_t)ny : 0;
+  const float4 c00 = c[0] * (1.0f - fx) + c[di] * fx;
+  const float4 c10 = c[dj] * (1.0f - fx) + c[dj + di] * fx;
+  const float4 c01 = c[dk] * (1.0f - fx) + c[dk + di] * fx;
+  const float4 c11 = c[dk + dj] * (1.0f - fx) + c[dk + dj + di] * fx;
   const float4 c0 = c00 * (1.0f - fy) + c10 * fy;
   const float4 c1 = c01 * (1.0f - fy) + c11 * fy;
   return c0 * (1.0f - fz) + c1 * fz;
