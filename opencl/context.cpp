@@ -1,18 +1,16 @@
 #include "opencl/context.hpp"
 
-#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
 #include <mutex>
-#include <set>
 #include <sstream>
-#include <tuple>
 
 #include "opencl/blocking_waits.hpp"
 #include "opencl/embedded_kernels.hpp"
+#include "opencl/pocl_launches.hpp"
 #include "opencl/program_cache.hpp"
 
 namespace surfdiff::ocl {
@@ -215,7 +213,7 @@ Kernel::~Kernel() {
 }
 
 namespace {
-std::atomic<int> open_pocl_devices{0};  // PoCL devices with a Runtime now (see first_pocl_launch)
+// PoCL's launches go through enqueue_on_pocl (opencl/pocl_launches.hpp).
 bool is_pocl(const DeviceInfo& d) { return d.platform == "Portable Computing Language"; }
 }  // namespace
 
@@ -227,11 +225,12 @@ public:
         CL_CONTEXT_PLATFORM, reinterpret_cast<cl_context_properties>(device.platform_id), 0};
     context = clCreateContext(props, 1, &device.device_id, nullptr, nullptr, &err);
     check(err, ("clCreateContext(" + device.name + ")").c_str());
-    if (is_pocl(device)) ++open_pocl_devices;
   }
   ~Runtime() {
-    if (is_pocl(device)) --open_pocl_devices;
-    for (auto& [key, prog] : programs) clReleaseProgram(prog);
+    for (auto& [key, prog] : programs) {
+      if (is_pocl(device)) forget_pocl_program(prog);
+      clReleaseProgram(prog);
+    }
     if (context) clReleaseContext(context);
   }
   Runtime(const Runtime&) = delete;
@@ -387,31 +386,6 @@ void fail_if_injected(const DeviceInfo& d) {
                 CL_OUT_OF_RESOURCES);
 }
 
-// PoCL 3.1 compiles a kernel's work-group function at its first launch for each local size
-// and keeps it in one in-memory cache that all its devices share, keyed by the program's
-// build (the same for two devices of one type). When two devices first launch the same kernel
-// at the same time, both compile it and the cache's reference counts go wrong: the process
-// aborts in pocl_release_dlhandle_cache (Assertion `found->ref_count > 0'), seen in 1 of 14
-// runs of the two-device tests with an empty PoCL cache. So while more than one PoCL device is
-// open, the first launch of each (device, program, kernel, local size) is made alone and
-// waited for: a lock held across it, once per combination (about ten kernels a device).
-std::mutex first_launch_mutex;
-std::set<std::tuple<cl_device_id, cl_program, std::string, std::array<std::size_t, 3>>> launched;  // first_launch_mutex
-
-std::unique_lock<std::mutex> first_pocl_launch(cl_device_id device, cl_kernel k, cl_uint dims, const std::size_t* local) {
-  if (open_pocl_devices.load() < 2) return {};
-  cl_program program = nullptr;
-  char name[256] = {0};
-  if (clGetKernelInfo(k, CL_KERNEL_PROGRAM, sizeof program, &program, nullptr) != CL_SUCCESS ||
-      clGetKernelInfo(k, CL_KERNEL_FUNCTION_NAME, sizeof name - 1, name, nullptr) != CL_SUCCESS)
-    return {};
-  std::array<std::size_t, 3> wg = {0, 0, 0};
-  for (cl_uint a = 0; a < dims && a < 3; ++a) wg[a] = local[a];
-  std::unique_lock<std::mutex> lock(first_launch_mutex);
-  if (!launched.insert({device, program, name, wg}).second) return {};
-  return lock;
-}
-
 }  // namespace
 
 void Context::launch(const Kernel& k, std::size_t n, std::size_t local) const {
@@ -433,12 +407,11 @@ void Context::launch3d(const Kernel& k, const std::size_t n[3], const std::size_
 
 void Context::enqueue_kernel(const Kernel& k, cl_uint dims, const std::size_t* global, const std::size_t* local) const {
   const char* what = dims == 1 ? "clEnqueueNDRangeKernel" : "clEnqueueNDRangeKernel(3d)";
-  std::unique_lock<std::mutex> alone = first_pocl_launch(rt_->device.device_id, k.get(), dims, local);
-  check(clEnqueueNDRangeKernel(queue_, k.get(), dims, nullptr, global, local, 0, nullptr, nullptr), what);
-  if (alone.owns_lock()) {
-    note_blocking_wait();
-    check(clFinish(queue_), "clFinish(first launch)");
+  if (is_pocl(rt_->device)) {
+    enqueue_on_pocl(queue_, k.get(), dims, global, local);
+    return;
   }
+  check(clEnqueueNDRangeKernel(queue_, k.get(), dims, nullptr, global, local, 0, nullptr, nullptr), what);
 }
 
 double Context::warm_programs() const {

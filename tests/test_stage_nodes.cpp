@@ -17,6 +17,7 @@
 #include "opencl/blocking_waits.hpp"
 #include "opencl/context.hpp"
 #include "opencl/gvf.hpp"
+#include "opencl/pocl_launches.hpp"
 #include "test_support.hpp"
 
 using namespace surfdiff;
@@ -171,6 +172,13 @@ TEST(StageNodes, NoPairStageMakesABlockingOpenCLWait) {
   for (const StageInfo& stage : PairStageNodes::stages()) {
     EXPECT_EQ(stages.blocking_waits(stage.name), 0u) << stage.name;
   }
+  // PoCL's own wait (a launch wider than any before of its kernel, opencl/pocl_launches.hpp)
+  // comes only with new widths: the same pairs again make no launch alone.
+  const std::size_t alone_before = ocl::pocl_launches_made_alone();
+  for (int k = 3; k < 6; ++k) stages.input().try_put(flow({std::size_t(k), 1}, S, T));
+  g.wait_for_all();
+  ASSERT_EQ(sink.got.size(), 6u);
+  EXPECT_EQ(ocl::pocl_launches_made_alone(), alone_before);
   // The same pairs through compare_pair's synchronous stages wait: the hook does count.
   std::atomic<std::size_t> synchronous{0};
   ocl::count_blocking_waits_into(&synchronous);
