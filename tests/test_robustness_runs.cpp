@@ -154,7 +154,7 @@ TEST(Robustness, SigtermDuringEnsembleThenResumeIsIdentical) {
   const std::string whole = base + "/whole";
   ASSERT_EQ(test::run(ensemble(whole, false, false)).exit_code, 0);
   // Two devices: the interrupted run died in PoCL 3.1's pocl_release_dlhandle_cache assertion
-  // until the first launch of each kernel on each device was made alone (opencl/context.cpp).
+  // until launches wider than any before of their kernel were made alone (opencl/pocl_launches).
   for (const bool two_devices : {false, true}) {
     SCOPED_TRACE(two_devices ? "two devices" : "one device");
     const std::string cut = base + (two_devices ? "/cut_two_devices" : "/cut");
