@@ -212,14 +212,10 @@ Kernel::~Kernel() {
   if (k_) clReleaseKernel(k_);
 }
 
-namespace {
-// PoCL's launches go through enqueue_on_pocl (opencl/pocl_launches.hpp).
-bool is_pocl(const DeviceInfo& d) { return d.platform == "Portable Computing Language"; }
-}  // namespace
-
 class Runtime {
 public:
-  explicit Runtime(DeviceInfo d) : device(std::move(d)) {
+  explicit Runtime(DeviceInfo d)
+      : device(std::move(d)), pocl(device.platform == "Portable Computing Language") {
     cl_int err = CL_SUCCESS;
     const cl_context_properties props[] = {
         CL_CONTEXT_PLATFORM, reinterpret_cast<cl_context_properties>(device.platform_id), 0};
@@ -228,7 +224,7 @@ public:
   }
   ~Runtime() {
     for (auto& [key, prog] : programs) {
-      if (is_pocl(device)) forget_pocl_program(prog);
+      if (pocl) forget_pocl_program(prog);
       clReleaseProgram(prog);
     }
     if (context) clReleaseContext(context);
@@ -271,6 +267,7 @@ public:
   }
 
   DeviceInfo device;
+  const bool pocl;  // launches go through enqueue_on_pocl (opencl/pocl_launches.hpp)
   cl_context context = nullptr;
   std::mutex mutex;
   std::map<std::pair<std::string, std::string>, cl_program> programs;
@@ -407,7 +404,7 @@ void Context::launch3d(const Kernel& k, const std::size_t n[3], const std::size_
 
 void Context::enqueue_kernel(const Kernel& k, cl_uint dims, const std::size_t* global, const std::size_t* local) const {
   const char* what = dims == 1 ? "clEnqueueNDRangeKernel" : "clEnqueueNDRangeKernel(3d)";
-  if (is_pocl(rt_->device)) {
+  if (rt_->pocl) {
     enqueue_on_pocl(queue_, k.get(), dims, global, local);
     return;
   }
